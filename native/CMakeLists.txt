@@ -1,0 +1,45 @@
+cmake_minimum_required(VERSION 3.18)
+project(optimaltin_native LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+set(CMAKE_CXX_FLAGS_RELEASE "-O2")
+
+find_package(CGAL REQUIRED)
+find_package(Python COMPONENTS Interpreter Development REQUIRED)
+find_package(pybind11 CONFIG REQUIRED)
+
+# The core: pure C++ over standard types, linked by the module, the tests and the benchmarks.
+file(GLOB CORE_SOURCES CONFIGURE_DEPENDS src/*.cpp)
+add_library(optimaltin_core STATIC ${CORE_SOURCES})
+target_include_directories(optimaltin_core PUBLIC include)
+target_link_libraries(optimaltin_core PUBLIC CGAL::CGAL)
+target_compile_options(optimaltin_core PRIVATE -Wall -Wextra)
+
+# The Python module: only conversion, validation and GIL handling.
+file(GLOB BIND_SOURCES CONFIGURE_DEPENDS python/*.cpp)
+pybind11_add_module(_native ${BIND_SOURCES})
+target_link_libraries(_native PRIVATE optimaltin_core)
+
+# C++ unit tests (ctest).
+enable_testing()
+find_package(GTest)
+if(GTest_FOUND)
+  file(GLOB TEST_SOURCES CONFIGURE_DEPENDS tests/test_*.cpp)
+  add_executable(native_tests ${TEST_SOURCES})
+  target_link_libraries(native_tests PRIVATE optimaltin_core GTest::gtest_main)
+  include(GoogleTest)
+  gtest_discover_tests(native_tests)
+endif()
+
+# Benchmark drivers (not tests): our core and, as the baseline, CGAL's Delaunay_triangulation_2.
+file(GLOB BENCH_SOURCES CONFIGURE_DEPENDS bench/*.cpp)
+foreach(src ${BENCH_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE optimaltin_core)
+endforeach()

@@ -1,0 +1,135 @@
+"""The TIN result object and the Delaunay entry point."""
+import math
+from functools import cached_property
+
+import numpy as np
+
+from . import _native
+from .errors import CanceledError, CollinearPointsError, DuplicatePointsError, InputError
+from .measures import (edge_lengths, edges_from_triangles, local_minima, triangle_attributes,
+                       vertex_degrees)
+from .points import PointSet, prepare_points
+
+
+class Tin:
+    """A triangulation of a point set with elevations, and its measures (computed on demand).
+
+    Attributes
+    ----------
+    xy, z, ids : the points (see ``docs/data-model.md``)
+    triangles : int32 (m, 3), counter-clockwise
+    halfedges : int32 (3m,) or None
+    optimal : bool, whether the triangulation is proven optimal for the objective that made it
+    """
+
+    def __init__(self, points, triangles, halfedges=None, optimal=False, progress=None,
+                 is_canceled=None):
+        self.points = points
+        self.triangles = np.ascontiguousarray(triangles, dtype=np.int32)
+        self.halfedges = halfedges
+        self.optimal = optimal
+        self._callbacks = dict(progress=progress, is_canceled=is_canceled)
+
+    xy = property(lambda self: self.points.xy)
+    z = property(lambda self: self.points.z)
+    ids = property(lambda self: self.points.ids)
+
+    @cached_property
+    def edges(self):
+        return edges_from_triangles(self.triangles, self.halfedges)
+
+    @cached_property
+    def edge_lengths(self):
+        return edge_lengths(self.xy, self.edges)
+
+    @cached_property
+    def degree(self):
+        return vertex_degrees(len(self.z), self.edges)
+
+    @cached_property
+    def on_hull(self):
+        """Points on the convex hull boundary (exact; includes points inside hull edges)."""
+        return _native.convex_hull_mask(self.xy)
+
+    @cached_property
+    def local_min_with_hull(self):
+        return local_minima(self.z, self.edges)
+
+    @cached_property
+    def local_min(self):
+        """Local minima, hull vertices excluded."""
+        return self.local_min_with_hull & ~self.on_hull
+
+    @cached_property
+    def order(self):
+        """Number of points strictly inside each triangle's circumcircle."""
+        return _call_native(_native.triangle_orders, self.xy, self.triangles, **self._callbacks)
+
+    @cached_property
+    def attributes(self):
+        return triangle_attributes(self.xy, self.z, self.triangles)
+
+    def summary(self):
+        """The outputs every algorithm reports (names as in the Processing results)."""
+        return {
+            "NUM_POINTS": len(self.z),
+            "NUM_TRIANGLES": len(self.triangles),
+            "LOCAL_MINIMA": int(self.local_min.sum()),
+            "LOCAL_MINIMA_WITH_HULL": int(self.local_min_with_hull.sum()),
+            "TOTAL_LENGTH": math.fsum(self.edge_lengths),
+            "MAX_ORDER": int(self.order.max()) if len(self.order) else 0,
+            "MIN_ANGLE": float(self.attributes["min_angle_deg"].min()) if len(self.triangles) else 0.0,
+            "OPTIMAL": bool(self.optimal),
+        }
+
+
+def delaunay(points, z=None, progress=None, is_canceled=None):
+    """Delaunay TIN of elevation points.
+
+    Parameters
+    ----------
+    points : PointSet, or array_like (n, 2) of x, y (then ``z`` is required)
+    progress : callable(fraction in [0, 1]), optional
+    is_canceled : callable() -> bool, optional; polled about every 50 ms, also inside native code
+
+    Returns
+    -------
+    Tin, with ``optimal = True`` (the Delaunay triangulation is what was asked for).
+
+    Examples
+    --------
+    >>> tin = delaunay([[0, 0], [1, 0], [0, 1], [1, 1]], z=[1.0, 2.0, 3.0, 0.5])
+    >>> tin.triangles.shape, tin.summary()["LOCAL_MINIMA_WITH_HULL"]
+    ((2, 3), 2)
+    """
+    if not isinstance(points, PointSet):
+        if z is None:
+            raise InputError("z is required when points are given as an array")
+        points = prepare_points(points, z)
+    triangles, halfedges = _call_native(_native.delaunay, points.xy, progress=progress,
+                                        is_canceled=is_canceled)
+    return Tin(points, triangles, halfedges, optimal=True, progress=progress,
+               is_canceled=is_canceled)
+
+
+def tin_from_triangles(points, triangles, progress=None, is_canceled=None):
+    """Wrap an existing triangulation (e.g. read from a layer) to measure it."""
+    triangles = np.ascontiguousarray(triangles, dtype=np.int32)
+    if triangles.ndim != 2 or triangles.shape[1] != 3:
+        raise InputError(f"triangles must have shape (m, 3), got {triangles.shape}")
+    if len(triangles) and (triangles.min() < 0 or triangles.max() >= len(points)):
+        raise InputError("triangle vertex index out of range")
+    return Tin(points, triangles, progress=progress, is_canceled=is_canceled)
+
+
+def _call_native(function, *args, progress=None, is_canceled=None):
+    """Call a native function, mapping its exceptions to the façade's."""
+    try:
+        return function(*args, progress, is_canceled)
+    except _native.Canceled as exc:
+        raise CanceledError("canceled") from exc
+    except _native.CollinearError as exc:
+        raise CollinearPointsError(
+            f"all points are collinear ({exc}); a TIN needs points that span an area") from exc
+    except _native.DuplicateError as exc:
+        raise DuplicatePointsError(f"duplicate points: {exc}", count=None) from exc
