@@ -1,0 +1,23 @@
+// Ordering of points along a Hilbert curve over their bounding box.
+//
+// Consecutive points in this order are close in the plane, which keeps point location walks of
+// the incremental Delaunay construction short (and gives the MWT quadtree its array order).
+// Coordinates are quantised to a 2^16 x 2^16 grid over the bounding square; points in one cell
+// keep their input order. O(n) with a three-pass radix sort.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "optimaltin/predicates.hpp"
+
+namespace optimaltin {
+
+// Hilbert index of cell (x, y) on a 2^order x 2^order grid.
+std::uint32_t hilbert_index(std::uint32_t x, std::uint32_t y, int order = 16);
+
+// Permutation of 0..n-1 that visits the points in Hilbert order.
+std::vector<std::int32_t> hilbert_order(const Point* points, std::size_t n);
+
+}  // namespace optimaltin

@@ -1,0 +1,33 @@
+// Exact combinatorial measures of a triangulation: triangle orders and convex hull membership.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "optimaltin/predicates.hpp"
+#include "optimaltin/progress.hpp"
+
+namespace optimaltin {
+
+// Points on the boundary of the convex hull, including points inside hull edges (1) or not (0).
+// Andrew's monotone chain keeping collinear points; O(n log n).
+std::vector<std::uint8_t> convex_hull_mask(const Point* points, std::size_t n);
+
+// True when every interior edge is locally Delaunay (the apex across it is not strictly inside
+// the triangle's circumcircle). By the Delaunay lemma, for a triangulation of all the points this
+// certifies that every triangle has order 0. `halfedges` as in delaunay.hpp.
+bool locally_delaunay(const Point* points, const std::int32_t* triangles,
+                      const std::int32_t* halfedges, std::size_t m);
+
+// Order of each triangle: the number of points strictly inside its circumcircle (points on the
+// circle do not count); -1 for a degenerate (zero-area) triangle. Either orientation is accepted. Candidates come from a
+// bucket grid searched over a box that encloses the circumcircle with certainty (the centre and
+// radius are computed in interval arithmetic); each candidate is then decided by the exact
+// incircle predicate. Near-linear on Delaunay-like triangulations; a triangle whose circle
+// covers the whole set costs O(n).
+std::vector<std::int32_t> triangle_orders(const Point* points, std::size_t n,
+                                          const std::int32_t* triangles, std::size_t m,
+                                          Progress& progress);
+
+}  // namespace optimaltin

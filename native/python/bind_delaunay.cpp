@@ -1,0 +1,106 @@
+#include <cmath>
+
+#include "callbacks.hpp"
+#include "optimaltin/delaunay.hpp"
+#include "optimaltin/measures.hpp"
+
+namespace {
+
+void require_finite(const optimaltin::Point* p, std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i)
+    if (!std::isfinite(p[i].x) || !std::isfinite(p[i].y))
+      throw py::value_error("xy row " + std::to_string(i) + " is not finite: remove NaN/inf points");
+}
+
+}  // namespace
+
+void bind_delaunay(py::module_& m) {
+  static py::exception<optimaltin::Canceled> canceled(m, "Canceled");
+  static py::exception<optimaltin::CollinearError> collinear(m, "CollinearError",
+                                                             PyExc_ValueError);
+  static py::exception<optimaltin::DuplicateError> duplicate(m, "DuplicateError",
+                                                             PyExc_ValueError);
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const optimaltin::Canceled& e) {
+      canceled(e.what());
+    } catch (const optimaltin::CollinearError& e) {
+      collinear(e.what());
+    } catch (const optimaltin::DuplicateError& e) {
+      duplicate(e.what());
+    }
+  });
+
+  m.def(
+      "delaunay",
+      [](PointArray xy, py::object progress, py::object is_canceled) {
+        const auto* points = as_points(xy, "xy");
+        std::size_t n = static_cast<std::size_t>(xy.shape(0));
+        require_finite(points, n);
+        auto monitor = make_progress(progress, is_canceled);
+        optimaltin::Triangulation tri;
+        {
+          py::gil_scoped_release release;
+          tri = optimaltin::delaunay(points, n, monitor);
+        }
+        auto m3 = static_cast<py::ssize_t>(tri.size());
+        return py::make_tuple(to_numpy(std::move(tri.triangles), {m3, 3}),
+                              to_numpy(std::move(tri.halfedges), {3 * m3}));
+      },
+      py::arg("xy"), py::arg("progress") = py::none(), py::arg("is_canceled") = py::none(),
+      "Delaunay triangulation: (triangles int32 (m, 3) ccw, halfedges int32 (3m,), -1 on the hull).");
+
+  m.def(
+      "triangle_orders",
+      [](PointArray xy, IndexArray triangles, py::object progress, py::object is_canceled) {
+        const auto* points = as_points(xy, "xy");
+        std::size_t n = static_cast<std::size_t>(xy.shape(0));
+        if (triangles.ndim() != 2 || triangles.shape(1) != 3)
+          throw py::value_error("triangles must have shape (m, 3)");
+        std::size_t m3 = static_cast<std::size_t>(triangles.shape(0));
+        const std::int32_t* t = triangles.data();
+        for (std::size_t i = 0; i < 3 * m3; ++i)
+          if (t[i] < 0 || static_cast<std::size_t>(t[i]) >= n)
+            throw py::value_error("triangle vertex index out of range");
+        auto monitor = make_progress(progress, is_canceled);
+        std::vector<std::int32_t> order;
+        {
+          py::gil_scoped_release release;
+          order = optimaltin::triangle_orders(points, n, t, m3, monitor);
+        }
+        return to_numpy(std::move(order), {static_cast<py::ssize_t>(m3)});
+      },
+      py::arg("xy"), py::arg("triangles"), py::arg("progress") = py::none(),
+      py::arg("is_canceled") = py::none(),
+      "Number of points strictly inside each triangle's circumcircle (-1: degenerate triangle).");
+
+  m.def(
+      "locally_delaunay",
+      [](PointArray xy, IndexArray triangles, IndexArray halfedges) {
+        const auto* points = as_points(xy, "xy");
+        std::size_t m3 = static_cast<std::size_t>(triangles.shape(0));
+        if (halfedges.size() != static_cast<py::ssize_t>(3 * m3))
+          throw py::value_error("halfedges must have 3 entries per triangle");
+        py::gil_scoped_release release;
+        return optimaltin::locally_delaunay(points, triangles.data(), halfedges.data(), m3);
+      },
+      py::arg("xy"), py::arg("triangles"), py::arg("halfedges"),
+      "True when no interior edge has its opposite apex strictly inside a circumcircle.");
+
+  m.def(
+      "convex_hull_mask",
+      [](PointArray xy) {
+        const auto* points = as_points(xy, "xy");
+        std::size_t n = static_cast<std::size_t>(xy.shape(0));
+        std::vector<std::uint8_t> mask;
+        {
+          py::gil_scoped_release release;
+          mask = optimaltin::convex_hull_mask(points, n);
+        }
+        py::array_t<bool> out(static_cast<py::ssize_t>(n));
+        std::copy(mask.begin(), mask.end(), out.mutable_data());
+        return out;
+      },
+      py::arg("xy"), "Points on the convex hull boundary, including points inside hull edges.");
+}

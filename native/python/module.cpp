@@ -1,0 +1,12 @@
+// The Python module optimal_tin.core._native: one bind_<family>() per family of functions.
+#include <pybind11/pybind11.h>
+
+namespace py = pybind11;
+
+void bind_delaunay(py::module_& m);
+
+PYBIND11_MODULE(_native, m) {
+  m.doc() = "Native core of Optimal TIN (exact predicates, triangulations). "
+            "Use the optimal_tin.core façade rather than this module directly.";
+  bind_delaunay(m);
+}

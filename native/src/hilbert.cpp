@@ -1,0 +1,62 @@
+#include "optimaltin/hilbert.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+namespace optimaltin {
+
+std::uint32_t hilbert_index(std::uint32_t x, std::uint32_t y, int order) {
+  std::uint32_t d = 0;
+  for (std::uint32_t s = 1u << (order - 1); s > 0; s >>= 1) {
+    std::uint32_t rx = (x & s) ? 1 : 0;
+    std::uint32_t ry = (y & s) ? 1 : 0;
+    d += s * s * ((3 * rx) ^ ry);
+    if (ry == 0) {  // rotate the quadrant so the curve stays continuous
+      if (rx == 1) {
+        x = s - 1 - (x & (s - 1));
+        y = s - 1 - (y & (s - 1));
+      }
+      std::swap(x, y);
+    }
+  }
+  return d;
+}
+
+std::vector<std::int32_t> hilbert_order(const Point* points, std::size_t n) {
+  std::vector<std::int32_t> order(n);
+  if (n == 0) return order;
+  double xmin = points[0].x, xmax = xmin, ymin = points[0].y, ymax = ymin;
+  for (std::size_t i = 1; i < n; ++i) {
+    xmin = std::min(xmin, points[i].x);
+    xmax = std::max(xmax, points[i].x);
+    ymin = std::min(ymin, points[i].y);
+    ymax = std::max(ymax, points[i].y);
+  }
+  const double extent = std::max(xmax - xmin, ymax - ymin);
+  const double scale = extent > 0 ? 65535.0 / extent : 0.0;
+  // key (32 bits) | index (32 bits); the order is only a heuristic, so rounding is harmless.
+  std::vector<std::uint64_t> keys(n), tmp(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    auto qx = static_cast<std::uint32_t>(std::min(65535.0, (points[i].x - xmin) * scale));
+    auto qy = static_cast<std::uint32_t>(std::min(65535.0, (points[i].y - ymin) * scale));
+    keys[i] = (std::uint64_t(hilbert_index(qx, qy)) << 32) | std::uint64_t(i);
+  }
+  // LSD radix sort on the 32 key bits, 11 bits per pass; stable, so ties keep input order.
+  for (int shift = 32; shift < 64; shift += 11) {
+    std::array<std::size_t, 2048> count{};
+    for (auto k : keys) ++count[(k >> shift) & 2047];
+    std::size_t sum = 0;
+    for (auto& c : count) {
+      std::size_t here = c;
+      c = sum;
+      sum += here;
+    }
+    for (auto k : keys) tmp[count[(k >> shift) & 2047]++] = k;
+    keys.swap(tmp);
+  }
+  for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<std::int32_t>(keys[i] & 0xffffffffu);
+  return order;
+}
+
+}  // namespace optimaltin

@@ -1,0 +1,166 @@
+#include "optimaltin/measures.hpp"
+
+#include <CGAL/Interval_nt.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace optimaltin {
+
+std::vector<std::uint8_t> convex_hull_mask(const Point* points, std::size_t n) {
+  std::vector<std::uint8_t> mask(n, 0);
+  std::vector<std::int32_t> idx(n);
+  std::iota(idx.begin(), idx.end(), 0);
+  std::sort(idx.begin(), idx.end(),
+            [&](std::int32_t a, std::int32_t b) { return lex_less(points[a], points[b]); });
+  std::vector<std::int32_t> chain;
+  chain.reserve(n);
+  // Lower chain left to right, then upper chain right to left; pop only on a strict right turn
+  // so that collinear boundary points stay on the chain.
+  for (int pass = 0; pass < 2; ++pass) {
+    chain.clear();
+    for (std::size_t k = 0; k < n; ++k) {
+      std::int32_t i = pass == 0 ? idx[k] : idx[n - 1 - k];
+      while (chain.size() >= 2 &&
+             orient(points[chain[chain.size() - 2]], points[chain.back()], points[i]) < 0)
+        chain.pop_back();
+      chain.push_back(i);
+    }
+    for (std::int32_t i : chain) mask[i] = 1;
+  }
+  return mask;
+}
+
+bool locally_delaunay(const Point* points, const std::int32_t* triangles,
+                      const std::int32_t* halfedges, std::size_t m) {
+  for (std::size_t e = 0; e < 3 * m; ++e) {
+    std::int32_t twin = halfedges[e];
+    if (twin < 0) continue;
+    std::size_t t = e / 3;
+    std::int32_t apex = triangles[3 * (twin / 3) + (twin % 3 + 2) % 3];  // start of prev(twin)
+    const std::int32_t* v = triangles + 3 * t;
+    if (incircle(points[v[0]], points[v[1]], points[v[2]], points[apex]) > 0) return false;
+  }
+  return true;
+}
+
+namespace {
+
+using Interval = CGAL::Interval_nt<true>;  // sets the rounding mode itself, per operation
+
+// Uniform grid of point buckets (about two points per cell) over the bounding box.
+class BucketGrid {
+ public:
+  BucketGrid(const Point* points, std::size_t n) : points_(points) {
+    xmin_ = xmax_ = points[0].x;
+    ymin_ = ymax_ = points[0].y;
+    for (std::size_t i = 1; i < n; ++i) {
+      xmin_ = std::min(xmin_, points[i].x);
+      xmax_ = std::max(xmax_, points[i].x);
+      ymin_ = std::min(ymin_, points[i].y);
+      ymax_ = std::max(ymax_, points[i].y);
+    }
+    double w = std::max(xmax_ - xmin_, 1e-300), h = std::max(ymax_ - ymin_, 1e-300);
+    double cells = std::max(1.0, n / 2.0);
+    double size = std::sqrt(w * h / cells);
+    nx_ = static_cast<int>(std::clamp(std::ceil(w / size), 1.0, 65536.0));
+    ny_ = static_cast<int>(std::clamp(std::ceil(h / size), 1.0, 65536.0));
+    cw_ = w / nx_;
+    ch_ = h / ny_;
+    start_.assign(static_cast<std::size_t>(nx_) * ny_ + 1, 0);
+    std::vector<std::int32_t> cell(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      cell[i] = cell_of(points[i].x, points[i].y);
+      ++start_[cell[i] + 1];
+    }
+    std::partial_sum(start_.begin(), start_.end(), start_.begin());
+    items_.resize(n);
+    std::vector<std::int32_t> fill(start_.begin(), start_.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) items_[fill[cell[i]]++] = static_cast<std::int32_t>(i);
+  }
+
+  // Call f(point index) for every point in cells meeting [x0, x1] x [y0, y1].
+  template <class F>
+  void for_each_in_box(double x0, double x1, double y0, double y1, F&& f) const {
+    if (x1 < xmin_ || x0 > xmax_ || y1 < ymin_ || y0 > ymax_) return;
+    int i0 = column(x0), i1 = column(x1), j0 = row(y0), j1 = row(y1);
+    for (int j = j0; j <= j1; ++j)
+      for (int i = i0; i <= i1; ++i) {
+        std::size_t c = static_cast<std::size_t>(j) * nx_ + i;
+        for (std::int32_t k = start_[c]; k < start_[c + 1]; ++k) f(items_[k]);
+      }
+  }
+
+ private:
+  // Cell lookups only pick candidates. Floating-point rounding is monotone, so a point inside a
+  // box always falls in a cell between the box corners' cells (widening is extra margin).
+  int column(double x) const {
+    double c = std::floor((x - xmin_) / cw_);
+    return static_cast<int>(std::clamp(c, 0.0, double(nx_ - 1)));
+  }
+  int row(double y) const {
+    double c = std::floor((y - ymin_) / ch_);
+    return static_cast<int>(std::clamp(c, 0.0, double(ny_ - 1)));
+  }
+  std::int32_t cell_of(double x, double y) const { return row(y) * nx_ + column(x); }
+
+ public:
+  double cell_width() const { return cw_; }
+  double cell_height() const { return ch_; }
+
+ private:
+  const Point* points_;
+  double xmin_, xmax_, ymin_, ymax_, cw_, ch_;
+  int nx_, ny_;
+  std::vector<std::int32_t> start_, items_;
+};
+
+}  // namespace
+
+std::vector<std::int32_t> triangle_orders(const Point* points, std::size_t n,
+                                          const std::int32_t* triangles, std::size_t m,
+                                          Progress& progress) {
+  std::vector<std::int32_t> order(m, 0);
+  if (m == 0 || n == 0) return order;
+  BucketGrid grid(points, n);
+  for (std::size_t t = 0; t < m; ++t) {
+    const Point* a = &points[triangles[3 * t]];
+    const Point* b = &points[triangles[3 * t + 1]];
+    const Point* c = &points[triangles[3 * t + 2]];
+    int o = orient(*a, *b, *c);
+    if (o == 0) {  // a degenerate triangle has no circumcircle
+      order[t] = -1;
+      continue;
+    }
+    if (o < 0) std::swap(b, c);
+    // Circumcentre relative to a, enclosed with certainty.
+    Interval ux = Interval(b->x) - a->x, uy = Interval(b->y) - a->y;
+    Interval vx = Interval(c->x) - a->x, vy = Interval(c->y) - a->y;
+    Interval d = 2 * (ux * vy - uy * vx);
+    double x0, x1, y0, y1;
+    if (d.inf() <= 0) {  // cannot bound the circle: every point is a candidate
+      x0 = y0 = -HUGE_VAL;
+      x1 = y1 = HUGE_VAL;
+    } else {
+      Interval uu = ux * ux + uy * uy, vv = vx * vx + vy * vy;
+      Interval cx = (vy * uu - uy * vv) / d, cy = (ux * vv - vx * uu) / d;
+      Interval r = CGAL::sqrt(cx * cx + cy * cy);
+      Interval left = Interval(a->x) + cx - r, right = Interval(a->x) + cx + r;
+      Interval bottom = Interval(a->y) + cy - r, top = Interval(a->y) + cy + r;
+      x0 = left.inf() - grid.cell_width();
+      x1 = right.sup() + grid.cell_width();
+      y0 = bottom.inf() - grid.cell_height();
+      y1 = top.sup() + grid.cell_height();
+    }
+    std::int32_t count = 0;
+    grid.for_each_in_box(x0, x1, y0, y1, [&](std::int32_t q) {
+      if (incircle(*a, *b, *c, points[q]) > 0) ++count;
+    });
+    order[t] = count;
+    progress.tick(static_cast<double>(t) / m);
+  }
+  return order;
+}
+
+}  // namespace optimaltin
