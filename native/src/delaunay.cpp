@@ -208,28 +208,34 @@ Triangulation Builder::finish() const {
 
 }  // namespace
 
-Triangulation delaunay(const Point* points, std::size_t n, Progress& progress) {
+Triangulation delaunay(const Point* input, std::size_t n, Progress& progress) {
   if (n < 3) throw CollinearError("fewer than 3 points");
-  std::vector<std::int32_t> order = hilbert_order(points, n);
+  // Work on a copy in insertion order: consecutive insertions then touch nearby memory, which
+  // matters at 1e7 points. Vertex ids are mapped back at the end.
+  std::vector<std::int32_t> order = brio_order(input, n);
+  std::vector<Point> points(n);
+  for (std::size_t i = 0; i < n; ++i) points[i] = input[order[i]];
   // First triangle: the first two points in order and the first point not collinear with them.
-  std::int32_t a = order[0], b = order[1];
-  if (points[a] == points[b]) throw DuplicateError("two input points have the same coordinates");
+  if (points[0] == points[1]) throw DuplicateError("two input points have the same coordinates");
   std::size_t k = 2;
   int o = 0;
   for (; k < n; ++k)
-    if ((o = orient(points[a], points[b], points[order[k]])) != 0) break;
+    if ((o = orient(points[0], points[1], points[k])) != 0) break;
   if (k == n) throw CollinearError("all " + std::to_string(n) + " points lie on one line");
-  Builder builder(points, n);
+  Builder builder(points.data(), n);
+  std::int32_t third = static_cast<std::int32_t>(k);
   if (o > 0)
-    builder.start(a, b, order[k]);
+    builder.start(0, 1, third);
   else
-    builder.start(a, order[k], b);
+    builder.start(0, third, 1);
   for (std::size_t i = 2; i < n; ++i) {
     if (i == k) continue;
-    builder.insert(order[i]);
+    builder.insert(static_cast<std::int32_t>(i));
     progress.tick(static_cast<double>(i) / n);
   }
-  return builder.finish();
+  Triangulation out = builder.finish();
+  for (auto& v : out.triangles) v = order[v];
+  return out;
 }
 
 }  // namespace optimaltin

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <random>
 
 namespace optimaltin {
 
@@ -56,6 +57,28 @@ std::vector<std::int32_t> hilbert_order(const Point* points, std::size_t n) {
     keys.swap(tmp);
   }
   for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<std::int32_t>(keys[i] & 0xffffffffu);
+  return order;
+}
+
+std::vector<std::int32_t> brio_order(const Point* points, std::size_t n) {
+  std::vector<std::int32_t> order(n);
+  for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<std::int32_t>(i);
+  std::mt19937_64 rng(0x5eed);
+  for (std::size_t i = n; i > 1; --i) {  // Fisher-Yates with a fixed seed: reproducible order
+    std::size_t j = static_cast<std::size_t>(rng() % i);
+    std::swap(order[i - 1], order[j]);
+  }
+  std::vector<Point> round_points;
+  std::size_t end = n;
+  while (end > 0) {
+    std::size_t begin = end > 64 ? end / 2 : 0;
+    round_points.resize(end - begin);
+    for (std::size_t i = begin; i < end; ++i) round_points[i - begin] = points[order[i]];
+    std::vector<std::int32_t> local = hilbert_order(round_points.data(), end - begin);
+    std::vector<std::int32_t> ids(order.begin() + begin, order.begin() + end);
+    for (std::size_t i = 0; i < local.size(); ++i) order[begin + i] = ids[local[i]];
+    end = begin;
+  }
   return order;
 }
 

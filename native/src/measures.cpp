@@ -3,6 +3,7 @@
 #include <CGAL/Interval_nt.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numeric>
 
@@ -47,7 +48,7 @@ bool locally_delaunay(const Point* points, const std::int32_t* triangles,
 
 namespace {
 
-using Interval = CGAL::Interval_nt<true>;  // sets the rounding mode itself, per operation
+using Interval = CGAL::Interval_nt<false>;  // inside Protect_FPU_rounding (rounding upwards)
 
 // Uniform grid of point buckets (about two points per cell) over the bounding box.
 class BucketGrid {
@@ -94,7 +95,7 @@ class BucketGrid {
 
  private:
   // Cell lookups only pick candidates. Floating-point rounding is monotone, so a point inside a
-  // box always falls in a cell between the box corners' cells (widening is extra margin).
+  // box always falls in a cell between the cells of the box corners.
   int column(double x) const {
     double c = std::floor((x - xmin_) / cw_);
     return static_cast<int>(std::clamp(c, 0.0, double(nx_ - 1)));
@@ -124,6 +125,30 @@ std::vector<std::int32_t> triangle_orders(const Point* points, std::size_t n,
   std::vector<std::int32_t> order(m, 0);
   if (m == 0 || n == 0) return order;
   BucketGrid grid(points, n);
+  // Pass 1, rounding upwards: a box that certainly encloses each circumcircle. The exact
+  // predicates of pass 2 need round-to-nearest, hence two passes.
+  std::vector<std::array<double, 4>> boxes(m);
+  {
+    CGAL::Protect_FPU_rounding<true> upward;
+    for (std::size_t t = 0; t < m; ++t) {
+      const Point& a = points[triangles[3 * t]];
+      const Point& b = points[triangles[3 * t + 1]];
+      const Point& c = points[triangles[3 * t + 2]];
+      Interval ux = Interval(b.x) - a.x, uy = Interval(b.y) - a.y;
+      Interval vx = Interval(c.x) - a.x, vy = Interval(c.y) - a.y;
+      Interval d = 2 * (ux * vy - uy * vx);  // either orientation: the centre formula is the same
+      if (d.inf() <= 0 && d.sup() >= 0) {  // cannot bound the circle: every point is a candidate
+        boxes[t] = {-HUGE_VAL, HUGE_VAL, -HUGE_VAL, HUGE_VAL};
+        continue;
+      }
+      Interval uu = ux * ux + uy * uy, vv = vx * vx + vy * vy;
+      Interval cx = (vy * uu - uy * vv) / d, cy = (ux * vv - vx * uu) / d;
+      Interval r = CGAL::sqrt(cx * cx + cy * cy);
+      boxes[t] = {(a.x + cx - r).inf(), (a.x + cx + r).sup(), (a.y + cy - r).inf(),
+                  (a.y + cy + r).sup()};
+    }
+  }
+  progress.report(0.2);
   for (std::size_t t = 0; t < m; ++t) {
     const Point* a = &points[triangles[3 * t]];
     const Point* b = &points[triangles[3 * t + 1]];
@@ -134,31 +159,15 @@ std::vector<std::int32_t> triangle_orders(const Point* points, std::size_t n,
       continue;
     }
     if (o < 0) std::swap(b, c);
-    // Circumcentre relative to a, enclosed with certainty.
-    Interval ux = Interval(b->x) - a->x, uy = Interval(b->y) - a->y;
-    Interval vx = Interval(c->x) - a->x, vy = Interval(c->y) - a->y;
-    Interval d = 2 * (ux * vy - uy * vx);
-    double x0, x1, y0, y1;
-    if (d.inf() <= 0) {  // cannot bound the circle: every point is a candidate
-      x0 = y0 = -HUGE_VAL;
-      x1 = y1 = HUGE_VAL;
-    } else {
-      Interval uu = ux * ux + uy * uy, vv = vx * vx + vy * vy;
-      Interval cx = (vy * uu - uy * vv) / d, cy = (ux * vv - vx * uu) / d;
-      Interval r = CGAL::sqrt(cx * cx + cy * cy);
-      Interval left = Interval(a->x) + cx - r, right = Interval(a->x) + cx + r;
-      Interval bottom = Interval(a->y) + cy - r, top = Interval(a->y) + cy + r;
-      x0 = left.inf() - grid.cell_width();
-      x1 = right.sup() + grid.cell_width();
-      y0 = bottom.inf() - grid.cell_height();
-      y1 = top.sup() + grid.cell_height();
-    }
+    const auto& box = boxes[t];
     std::int32_t count = 0;
-    grid.for_each_in_box(x0, x1, y0, y1, [&](std::int32_t q) {
-      if (incircle(*a, *b, *c, points[q]) > 0) ++count;
+    grid.for_each_in_box(box[0], box[1], box[2], box[3], [&](std::int32_t q) {
+      const Point& p = points[q];
+      if (p.x >= box[0] && p.x <= box[1] && p.y >= box[2] && p.y <= box[3])
+        count += incircle(*a, *b, *c, p) > 0;
     });
     order[t] = count;
-    progress.tick(static_cast<double>(t) / m);
+    progress.tick(0.2 + 0.8 * static_cast<double>(t) / m);
   }
   return order;
 }

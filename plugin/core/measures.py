@@ -53,8 +53,10 @@ def local_minima(z, edges, exclude=None):
 
 def edge_lengths(xy, edges):
     """Planimetric (2D) length of each edge."""
-    d = xy[edges[:, 1]] - xy[edges[:, 0]]
-    return np.hypot(d[:, 0], d[:, 1])
+    ends = edges.T  # (2, E): gathers into contiguous rows are much faster than row gathers
+    dx = xy[:, 0][ends[1]] - xy[:, 0][ends[0]]
+    dy = xy[:, 1][ends[1]] - xy[:, 1][ends[0]]
+    return np.hypot(dx, dy)
 
 
 def triangle_attributes(xy, z, triangles):
@@ -64,32 +66,24 @@ def triangle_attributes(xy, z, triangles):
     flat facets get aspect -1. Coordinates are taken relative to the triangle's first vertex,
     which keeps full precision at UTM magnitudes.
     """
-    p0 = xy[triangles[:, 0]]
-    u = xy[triangles[:, 1]] - p0
-    v = xy[triangles[:, 2]] - p0
-    z0 = z[triangles[:, 0]]
-    du = z[triangles[:, 1]] - z0
-    dv = z[triangles[:, 2]] - z0
-    cross = u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]
+    corners = triangles.T  # (3, m)
+    x, y, h = (np.ascontiguousarray(a)[corners] for a in (xy[:, 0], xy[:, 1], z))
+    ux, uy, du = x[1] - x[0], y[1] - y[0], h[1] - h[0]
+    vx, vy, dv = x[2] - x[0], y[2] - y[0], h[2] - h[0]
+    cross = ux * vy - uy * vx
     area = 0.5 * np.abs(cross)
     # Plane z = z0 + gx*dx + gy*dy through the three vertices.
     with np.errstate(divide="ignore", invalid="ignore"):
-        gx = (du * v[:, 1] - dv * u[:, 1]) / cross
-        gy = (dv * u[:, 0] - du * v[:, 0]) / cross
+        gx = (du * vy - dv * uy) / cross
+        gy = (dv * ux - du * vx) / cross
     gradient = np.hypot(gx, gy)
     slope = np.degrees(np.arctan(gradient))
-    aspect = np.degrees(np.arctan2(-gx, -gy)) % 360.0
-    aspect = np.where(gradient > 0, aspect, -1.0)
-    w = v - u
-    lengths = np.stack([np.hypot(u[:, 0], u[:, 1]), np.hypot(w[:, 0], w[:, 1]),
-                        np.hypot(v[:, 0], v[:, 1])], axis=1)
-    # The smallest angle is opposite the shortest side: atan2(|cross|, dot) is accurate there.
-    shortest = np.argmin(lengths, axis=1)
-    vectors = ((u, v), (-u, w), (-v, -w))  # angle at vertex 0, 1, 2 lies between these sides
-    opposite_vertex = np.array([2, 0, 1])[shortest]  # side i joins vertices i and i+1
-    min_angle = np.empty(len(triangles))
-    for k, (a, b) in enumerate(vectors):
-        sel = opposite_vertex == k
-        dot = a[sel, 0] * b[sel, 0] + a[sel, 1] * b[sel, 1]
-        min_angle[sel] = np.degrees(np.arctan2(np.abs(cross[sel]), dot))
+    aspect = np.where(gradient > 0, np.degrees(np.arctan2(-gx, -gy)) % 360.0, -1.0)
+    sides = np.sort(np.stack([np.hypot(ux, uy), np.hypot(vx - ux, vy - uy), np.hypot(vx, vy)],
+                             axis=1), axis=1)
+    # The smallest angle (<= 60 degrees, where arcsin is well conditioned) lies between the two
+    # longer sides: sin = |cross| / (product of those sides).
+    with np.errstate(divide="ignore", invalid="ignore"):
+        sine = np.minimum(1.0, np.abs(cross) / (sides[:, 1] * sides[:, 2]))
+    min_angle = np.degrees(np.arcsin(np.nan_to_num(sine)))
     return {"area": area, "slope_deg": slope, "aspect_deg": aspect, "min_angle_deg": min_angle}

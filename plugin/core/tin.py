@@ -62,7 +62,14 @@ class Tin:
 
     @cached_property
     def order(self):
-        """Number of points strictly inside each triangle's circumcircle."""
+        """Number of points strictly inside each triangle's circumcircle (-1: degenerate).
+
+        When every edge is locally Delaunay the Delaunay lemma proves all orders are 0, and the
+        linear certificate replaces the circle searches.
+        """
+        if self.halfedges is not None and _native.locally_delaunay(self.xy, self.triangles,
+                                                                   self.halfedges):
+            return np.zeros(len(self.triangles), dtype=np.int32)
         return _call_native(_native.triangle_orders, self.xy, self.triangles, **self._callbacks)
 
     @cached_property

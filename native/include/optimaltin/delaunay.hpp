@@ -5,7 +5,7 @@
 // depend on insertion order, input row order or an exact translation; every point on the convex
 // hull boundary is a vertex; no triangle is degenerate; circumcircles are empty (points on a
 // circle allowed).
-// Algorithm: Bowyer-Watson insertion in Hilbert order with a visibility walk from the last
+// Algorithm: Bowyer-Watson insertion in BRIO order with a visibility walk from the last
 // triangle, over a triangulation of the sphere (ghost triangles join hull edges to a vertex at
 // infinity, so points outside the hull need no special case). Expected O(n log n) for the sort
 // (linear radix sort here) plus O(1) per point on well-distributed input.
