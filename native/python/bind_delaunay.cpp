@@ -12,6 +12,16 @@ void require_finite(const optimaltin::Point* p, std::size_t n) {
       throw py::value_error("xy row " + std::to_string(i) + " is not finite: remove NaN/inf points");
 }
 
+const std::int32_t* checked_triangles(const IndexArray& triangles, std::size_t n) {
+  if (triangles.ndim() != 2 || triangles.shape(1) != 3)
+    throw py::value_error("triangles must have shape (m, 3)");
+  const std::int32_t* t = triangles.data();
+  for (py::ssize_t i = 0; i < triangles.size(); ++i)
+    if (t[i] < 0 || static_cast<std::size_t>(t[i]) >= n)
+      throw py::value_error("triangle vertex index out of range");
+  return t;
+}
+
 }  // namespace
 
 void bind_delaunay(py::module_& m) {
@@ -56,13 +66,8 @@ void bind_delaunay(py::module_& m) {
       [](PointArray xy, IndexArray triangles, py::object progress, py::object is_canceled) {
         const auto* points = as_points(xy, "xy");
         std::size_t n = static_cast<std::size_t>(xy.shape(0));
-        if (triangles.ndim() != 2 || triangles.shape(1) != 3)
-          throw py::value_error("triangles must have shape (m, 3)");
+        const std::int32_t* t = checked_triangles(triangles, n);
         std::size_t m3 = static_cast<std::size_t>(triangles.shape(0));
-        const std::int32_t* t = triangles.data();
-        for (std::size_t i = 0; i < 3 * m3; ++i)
-          if (t[i] < 0 || static_cast<std::size_t>(t[i]) >= n)
-            throw py::value_error("triangle vertex index out of range");
         auto monitor = make_progress(progress, is_canceled);
         std::vector<std::int32_t> order;
         {
@@ -79,6 +84,7 @@ void bind_delaunay(py::module_& m) {
       "locally_delaunay",
       [](PointArray xy, IndexArray triangles, IndexArray halfedges) {
         const auto* points = as_points(xy, "xy");
+        checked_triangles(triangles, static_cast<std::size_t>(xy.shape(0)));
         std::size_t m3 = static_cast<std::size_t>(triangles.shape(0));
         if (halfedges.size() != static_cast<py::ssize_t>(3 * m3))
           throw py::value_error("halfedges must have 3 entries per triangle");
@@ -87,6 +93,32 @@ void bind_delaunay(py::module_& m) {
       },
       py::arg("xy"), py::arg("triangles"), py::arg("halfedges"),
       "True when no interior edge has its opposite apex strictly inside a circumcircle.");
+
+  m.def(
+      "triangle_shapes",
+      [](PointArray xy, py::array_t<double, py::array::c_style | py::array::forcecast> z,
+         IndexArray triangles) {
+        const auto* points = as_points(xy, "xy");
+        std::size_t n = static_cast<std::size_t>(xy.shape(0));
+        if (z.ndim() != 1 || static_cast<std::size_t>(z.shape(0)) != n)
+          throw py::value_error("z must have one value per point");
+        const std::int32_t* t = checked_triangles(triangles, n);
+        std::size_t m3 = static_cast<std::size_t>(triangles.shape(0));
+        optimaltin::TriangleShapes s;
+        {
+          py::gil_scoped_release release;
+          s = optimaltin::triangle_shapes(points, z.data(), t, m3);
+        }
+        auto len = static_cast<py::ssize_t>(m3);
+        py::dict out;
+        out["area"] = to_numpy(std::move(s.area), {len});
+        out["slope_deg"] = to_numpy(std::move(s.slope_deg), {len});
+        out["aspect_deg"] = to_numpy(std::move(s.aspect_deg), {len});
+        out["min_angle_deg"] = to_numpy(std::move(s.min_angle_deg), {len});
+        return out;
+      },
+      py::arg("xy"), py::arg("z"), py::arg("triangles"),
+      "Per-triangle area, slope_deg, aspect_deg (-1: flat) and min_angle_deg.");
 
   m.def(
       "convex_hull_mask",

@@ -172,4 +172,34 @@ std::vector<std::int32_t> triangle_orders(const Point* points, std::size_t n,
   return order;
 }
 
+TriangleShapes triangle_shapes(const Point* points, const double* z,
+                               const std::int32_t* triangles, std::size_t m) {
+  constexpr double kDegrees = 180.0 / 3.14159265358979323846;
+  TriangleShapes out;
+  for (auto* v : {&out.area, &out.slope_deg, &out.aspect_deg, &out.min_angle_deg}) v->resize(m);
+  for (std::size_t t = 0; t < m; ++t) {
+    const std::int32_t* v = triangles + 3 * t;
+    const Point &a = points[v[0]], &b = points[v[1]], &c = points[v[2]];
+    double ux = b.x - a.x, uy = b.y - a.y, du = z[v[1]] - z[v[0]];
+    double vx = c.x - a.x, vy = c.y - a.y, dv = z[v[2]] - z[v[0]];
+    double cross = ux * vy - uy * vx;
+    out.area[t] = 0.5 * std::abs(cross);
+    // Plane z = z0 + gx * dx + gy * dy through the three vertices.
+    double gx = (du * vy - dv * uy) / cross, gy = (dv * ux - du * vx) / cross;
+    double gradient = std::sqrt(gx * gx + gy * gy);
+    out.slope_deg[t] = std::atan(gradient) * kDegrees;
+    double aspect = std::atan2(-gx, -gy) * kDegrees;
+    out.aspect_deg[t] = gradient > 0 ? (aspect < 0 ? aspect + 360.0 : aspect) : -1.0;
+    // The smallest angle (<= 60 degrees, where asin is well conditioned) lies between the two
+    // longer sides: sin = |cross| / (their product).
+    double wx = vx - ux, wy = vy - uy;  // sqrt, not hypot: hypot is slow, overflow is no concern
+    double s[3] = {std::sqrt(ux * ux + uy * uy), std::sqrt(wx * wx + wy * wy),
+                   std::sqrt(vx * vx + vy * vy)};
+    std::sort(s, s + 3);
+    double sine = s[1] * s[2] > 0 ? std::min(1.0, std::abs(cross) / (s[1] * s[2])) : 0.0;
+    out.min_angle_deg[t] = std::asin(sine) * kDegrees;
+  }
+  return out;
+}
+
 }  // namespace optimaltin

@@ -63,27 +63,7 @@ def triangle_attributes(xy, z, triangles):
     """Per-triangle ``area`` (2D), ``slope_deg``, ``aspect_deg`` and ``min_angle_deg``.
 
     Aspect is the compass direction the facet faces downhill, clockwise from north (0..360);
-    flat facets get aspect -1. Coordinates are taken relative to the triangle's first vertex,
-    which keeps full precision at UTM magnitudes.
+    flat facets get aspect -1. Computed natively in one pass (see measures.hpp).
     """
-    corners = triangles.T  # (3, m)
-    x, y, h = (np.ascontiguousarray(a)[corners] for a in (xy[:, 0], xy[:, 1], z))
-    ux, uy, du = x[1] - x[0], y[1] - y[0], h[1] - h[0]
-    vx, vy, dv = x[2] - x[0], y[2] - y[0], h[2] - h[0]
-    cross = ux * vy - uy * vx
-    area = 0.5 * np.abs(cross)
-    # Plane z = z0 + gx*dx + gy*dy through the three vertices.
-    with np.errstate(divide="ignore", invalid="ignore"):
-        gx = (du * vy - dv * uy) / cross
-        gy = (dv * ux - du * vx) / cross
-    gradient = np.hypot(gx, gy)
-    slope = np.degrees(np.arctan(gradient))
-    aspect = np.where(gradient > 0, np.degrees(np.arctan2(-gx, -gy)) % 360.0, -1.0)
-    sides = np.sort(np.stack([np.hypot(ux, uy), np.hypot(vx - ux, vy - uy), np.hypot(vx, vy)],
-                             axis=1), axis=1)
-    # The smallest angle (<= 60 degrees, where arcsin is well conditioned) lies between the two
-    # longer sides: sin = |cross| / (product of those sides).
-    with np.errstate(divide="ignore", invalid="ignore"):
-        sine = np.minimum(1.0, np.abs(cross) / (sides[:, 1] * sides[:, 2]))
-    min_angle = np.degrees(np.arcsin(np.nan_to_num(sine)))
-    return {"area": area, "slope_deg": slope, "aspect_deg": aspect, "min_angle_deg": min_angle}
+    from . import _native
+    return _native.triangle_shapes(xy, z, triangles)

@@ -30,4 +30,14 @@ std::vector<std::int32_t> triangle_orders(const Point* points, std::size_t n,
                                           const std::int32_t* triangles, std::size_t m,
                                           Progress& progress);
 
+// Shape of each triangle of a TIN (floating point on the fixed structure): planimetric area,
+// slope and aspect of the facet plane (aspect: downhill compass direction, clockwise from north,
+// 0..360, or -1 for a flat facet), and the smallest interior angle. Degrees. Differences are
+// taken from the first vertex so UTM magnitudes keep full precision.
+struct TriangleShapes {
+  std::vector<double> area, slope_deg, aspect_deg, min_angle_deg;
+};
+TriangleShapes triangle_shapes(const Point* points, const double* z,
+                               const std::int32_t* triangles, std::size_t m);
+
 }  // namespace optimaltin
