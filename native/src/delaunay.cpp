@@ -212,7 +212,7 @@ Triangulation delaunay(const Point* input, std::size_t n, Progress& progress) {
   if (n < 3) throw CollinearError("fewer than 3 points");
   // Work on a copy in insertion order: consecutive insertions then touch nearby memory, which
   // matters at 1e7 points. Vertex ids are mapped back at the end.
-  std::vector<std::int32_t> order = brio_order(input, n);
+  std::vector<std::int32_t> order = brio_order(input, n, &progress);
   std::vector<Point> points(n);
   for (std::size_t i = 0; i < n; ++i) points[i] = input[order[i]];
   // First triangle: the first two points in order and the first point not collinear with them.

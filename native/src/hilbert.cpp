@@ -24,7 +24,7 @@ std::uint32_t hilbert_index(std::uint32_t x, std::uint32_t y, int order) {
   return d;
 }
 
-std::vector<std::int32_t> hilbert_order(const Point* points, std::size_t n) {
+std::vector<std::int32_t> hilbert_order(const Point* points, std::size_t n, Progress* progress) {
   std::vector<std::int32_t> order(n);
   if (n == 0) return order;
   double xmin = points[0].x, xmax = xmin, ymin = points[0].y, ymax = ymin;
@@ -42,6 +42,7 @@ std::vector<std::int32_t> hilbert_order(const Point* points, std::size_t n) {
     auto qx = static_cast<std::uint32_t>(std::min(65535.0, (points[i].x - xmin) * scale));
     auto qy = static_cast<std::uint32_t>(std::min(65535.0, (points[i].y - ymin) * scale));
     keys[i] = (std::uint64_t(hilbert_index(qx, qy)) << 32) | std::uint64_t(i);
+    if (progress) progress->tick(0.0);  // polls for cancel only; the sort is a small stage
   }
   // LSD radix sort on the 32 key bits, 11 bits per pass; stable, so ties keep input order.
   for (int shift = 32; shift < 64; shift += 11) {
@@ -60,7 +61,7 @@ std::vector<std::int32_t> hilbert_order(const Point* points, std::size_t n) {
   return order;
 }
 
-std::vector<std::int32_t> brio_order(const Point* points, std::size_t n) {
+std::vector<std::int32_t> brio_order(const Point* points, std::size_t n, Progress* progress) {
   std::vector<std::int32_t> order(n);
   for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<std::int32_t>(i);
   std::mt19937_64 rng(0x5eed);
@@ -74,7 +75,7 @@ std::vector<std::int32_t> brio_order(const Point* points, std::size_t n) {
     std::size_t begin = end > 64 ? end / 2 : 0;
     round_points.resize(end - begin);
     for (std::size_t i = begin; i < end; ++i) round_points[i - begin] = points[order[i]];
-    std::vector<std::int32_t> local = hilbert_order(round_points.data(), end - begin);
+    std::vector<std::int32_t> local = hilbert_order(round_points.data(), end - begin, progress);
     std::vector<std::int32_t> ids(order.begin() + begin, order.begin() + end);
     for (std::size_t i = 0; i < local.size(); ++i) order[begin + i] = ids[local[i]];
     end = begin;

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "optimaltin/predicates.hpp"
+#include "optimaltin/progress.hpp"
 
 namespace optimaltin {
 
@@ -18,11 +19,13 @@ namespace optimaltin {
 std::uint32_t hilbert_index(std::uint32_t x, std::uint32_t y, int order = 16);
 
 // Permutation of 0..n-1 that visits the points in Hilbert order.
-std::vector<std::int32_t> hilbert_order(const Point* points, std::size_t n);
+std::vector<std::int32_t> hilbert_order(const Point* points, std::size_t n,
+                                        Progress* progress = nullptr);
 
 // Biased randomised insertion order (Amenta, Choi & Rote 2003): a seeded shuffle cut into rounds
 // of doubling size (the last round holds half the points), each round in Hilbert order. Early
 // rounds give a coarse triangulation of the whole domain, so later cavities stay small.
-std::vector<std::int32_t> brio_order(const Point* points, std::size_t n);
+std::vector<std::int32_t> brio_order(const Point* points, std::size_t n,
+                                     Progress* progress = nullptr);
 
 }  // namespace optimaltin
