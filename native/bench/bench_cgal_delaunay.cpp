@@ -21,8 +21,6 @@
 #define CGAL_NDEBUG
 #endif
 
-#include <sys/resource.h>
-
 #include <CGAL/Delaunay_triangulation_2.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Triangulation_vertex_base_with_info_2.h>
@@ -32,6 +30,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <ctime>
 #include <fstream>
 #include <random>
@@ -133,19 +132,18 @@ double cpu_seconds() {
   return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
-double rss_mib() {
+// A "VmRSS:" / "VmHWM:" line of /proc/self/status, in MiB. VmHWM is the peak of this program
+// image alone; getrusage's ru_maxrss would also count the RSS of the parent that forked it
+// (the kernel keeps the pre-exec high-water mark), which is large when the parent is Python.
+double status_mib(const char* key) {
   std::ifstream status("/proc/self/status");
   std::string line;
   while (std::getline(status, line))
-    if (line.rfind("VmRSS:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+    if (line.rfind(key, 0) == 0) return std::stod(line.substr(std::strlen(key))) / 1024.0;
   return -1.0;
 }
-
-double peak_rss_mib() {
-  rusage ru;
-  getrusage(RUSAGE_SELF, &ru);
-  return ru.ru_maxrss / 1024.0;
-}
+double rss_mib() { return status_mib("VmRSS:"); }
+double peak_rss_mib() { return status_mib("VmHWM:"); }
 
 using Clock = std::chrono::steady_clock;
 double seconds(Clock::time_point a, Clock::time_point b) {

@@ -14,8 +14,6 @@
 //   grid       the first n nodes of a ceil(sqrt n)-wide integer grid, row by row (cocircular)
 // Prints one JSON line: tool, n, dataset, wall_s and cpu_s (the triangulation call only, no I/O,
 // no generation), triangles, and the process's resident memory before the call and at its peak.
-#include <sys/resource.h>
-
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -122,19 +120,18 @@ double cpu_seconds() {
   return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
-double rss_mib() {  // current resident set (VmRSS), MiB
+// A "VmRSS:" / "VmHWM:" line of /proc/self/status, in MiB. VmHWM is the peak of this program
+// image alone; getrusage's ru_maxrss would also count the RSS of the parent that forked it
+// (the kernel keeps the pre-exec high-water mark), which is large when the parent is Python.
+double status_mib(const char* key) {
   std::ifstream status("/proc/self/status");
   std::string line;
   while (std::getline(status, line))
-    if (line.rfind("VmRSS:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+    if (line.rfind(key, 0) == 0) return std::stod(line.substr(std::strlen(key))) / 1024.0;
   return -1.0;
 }
-
-double peak_rss_mib() {
-  rusage ru;
-  getrusage(RUSAGE_SELF, &ru);
-  return ru.ru_maxrss / 1024.0;  // KiB on Linux
-}
+double rss_mib() { return status_mib("VmRSS:"); }
+double peak_rss_mib() { return status_mib("VmHWM:"); }
 
 }  // namespace
 

@@ -235,6 +235,7 @@ Triangulation delaunay(const Point* input, std::size_t n, Progress& progress) {
   }
   Triangulation out = builder.finish();
   for (auto& v : out.triangles) v = order[v];
+  progress.report(1.0);
   return out;
 }
 

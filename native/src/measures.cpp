@@ -62,15 +62,18 @@ class BucketGrid {
       ymin_ = std::min(ymin_, points[i].y);
       ymax_ = std::max(ymax_, points[i].y);
     }
-    double w = std::max(xmax_ - xmin_, 1e-300), h = std::max(ymax_ - ymin_, 1e-300);
+    // Shape the grid from the aspect ratio, never from w * h: that product underflows for
+    // extents below ~1e-154 and overflows above ~1e154.
+    double w = xmax_ - xmin_, h = ymax_ - ymin_;
     double cells = std::max(1.0, n / 2.0);
-    double size = std::sqrt(w * h / cells);
-    nx_ = static_cast<int>(std::clamp(std::ceil(w / size), 1.0, 65536.0));
-    ny_ = static_cast<int>(std::clamp(std::ceil(h / size), 1.0, 65536.0));
+    double columns = w > 0 && h > 0 ? std::sqrt(cells) * std::sqrt(w) / std::sqrt(h)
+                                    : (w > 0 ? cells : 1.0);
+    nx_ = static_cast<int>(std::clamp(std::ceil(columns), 1.0, std::min(cells, 65536.0)));
+    ny_ = h > 0 ? static_cast<int>(std::clamp(std::ceil(cells / nx_), 1.0, 65536.0)) : 1;
     cw_ = w / nx_;
     ch_ = h / ny_;
     start_.assign(static_cast<std::size_t>(nx_) * ny_ + 1, 0);
-    std::vector<std::int32_t> cell(n);
+    std::vector<std::size_t> cell(n);
     for (std::size_t i = 0; i < n; ++i) {
       cell[i] = cell_of(points[i].x, points[i].y);
       ++start_[cell[i] + 1];
@@ -97,14 +100,18 @@ class BucketGrid {
   // Cell lookups only pick candidates. Floating-point rounding is monotone, so a point inside a
   // box always falls in a cell between the cells of the box corners.
   int column(double x) const {
+    if (nx_ == 1) return 0;
     double c = std::floor((x - xmin_) / cw_);
     return static_cast<int>(std::clamp(c, 0.0, double(nx_ - 1)));
   }
   int row(double y) const {
+    if (ny_ == 1) return 0;
     double c = std::floor((y - ymin_) / ch_);
     return static_cast<int>(std::clamp(c, 0.0, double(ny_ - 1)));
   }
-  std::int32_t cell_of(double x, double y) const { return row(y) * nx_ + column(x); }
+  std::size_t cell_of(double x, double y) const {
+    return static_cast<std::size_t>(row(y)) * nx_ + column(x);
+  }
 
  public:
   double cell_width() const { return cw_; }
@@ -172,6 +179,15 @@ std::vector<std::int32_t> triangle_orders(const Point* points, std::size_t n,
   return order;
 }
 
+namespace {
+// Binary exponent e with |x| in [2^(e-1), 2^e); 0 for x = 0.
+int exponent_of(double x) {
+  int e = 0;
+  std::frexp(x, &e);
+  return e;
+}
+}  // namespace
+
 TriangleShapes triangle_shapes(const Point* points, const double* z,
                                const std::int32_t* triangles, std::size_t m) {
   constexpr double kDegrees = 180.0 / 3.14159265358979323846;
@@ -180,19 +196,26 @@ TriangleShapes triangle_shapes(const Point* points, const double* z,
   for (std::size_t t = 0; t < m; ++t) {
     const std::int32_t* v = triangles + 3 * t;
     const Point &a = points[v[0]], &b = points[v[1]], &c = points[v[2]];
-    double ux = b.x - a.x, uy = b.y - a.y, du = z[v[1]] - z[v[0]];
-    double vx = c.x - a.x, vy = c.y - a.y, dv = z[v[2]] - z[v[0]];
+    // Edge vectors are scaled by a power of two (exact) so that products neither underflow nor
+    // overflow at any magnitude; the scales come back in as ratios.
+    double ux = b.x - a.x, uy = b.y - a.y, vx = c.x - a.x, vy = c.y - a.y;
+    double du = z[v[1]] - z[v[0]], dv = z[v[2]] - z[v[0]];
+    int ex = exponent_of(std::max({std::abs(ux), std::abs(uy), std::abs(vx), std::abs(vy)}));
+    int ez = exponent_of(std::max(std::abs(du), std::abs(dv)));
+    ux = std::ldexp(ux, -ex), uy = std::ldexp(uy, -ex), vx = std::ldexp(vx, -ex), vy = std::ldexp(vy, -ex);
+    du = std::ldexp(du, -ez), dv = std::ldexp(dv, -ez);
     double cross = ux * vy - uy * vx;
-    out.area[t] = 0.5 * std::abs(cross);
-    // Plane z = z0 + gx * dx + gy * dy through the three vertices.
+    out.area[t] = std::ldexp(0.5 * std::abs(cross), 2 * ex);
+    // Plane z = z0 + gx * dx + gy * dy through the three vertices (gradient in scaled units).
     double gx = (du * vy - dv * uy) / cross, gy = (dv * ux - du * vx) / cross;
-    double gradient = std::sqrt(gx * gx + gy * gy);
-    out.slope_deg[t] = std::atan(gradient) * kDegrees;
+    double gradient = std::ldexp(std::sqrt(gx * gx + gy * gy), ez - ex);
+    bool flat = du == 0 && dv == 0;
+    out.slope_deg[t] = flat ? 0.0 : std::atan(gradient) * kDegrees;
     double aspect = std::atan2(-gx, -gy) * kDegrees;
-    out.aspect_deg[t] = gradient > 0 ? (aspect < 0 ? aspect + 360.0 : aspect) : -1.0;
+    out.aspect_deg[t] = flat ? -1.0 : (aspect < 0 ? aspect + 360.0 : aspect);
     // The smallest angle (<= 60 degrees, where asin is well conditioned) lies between the two
     // longer sides: sin = |cross| / (their product).
-    double wx = vx - ux, wy = vy - uy;  // sqrt, not hypot: hypot is slow, overflow is no concern
+    double wx = vx - ux, wy = vy - uy;  // sqrt, not hypot: hypot is slow; scaled, so no overflow
     double s[3] = {std::sqrt(ux * ux + uy * uy), std::sqrt(wx * wx + wy * wy),
                    std::sqrt(vx * vx + vy * vy)};
     std::sort(s, s + 3);
