@@ -13,10 +13,10 @@ constexpr std::int32_t kInfinite = -1;  // the vertex at infinity of ghost trian
 // position 2, so half-edge 3t is the hull edge u -> v with the outside of the hull on its left.
 class Builder {
  public:
-  Builder(const Point* points, std::size_t n) : p_(points), fan_(n + 1, -1) {
-    vertices_.reserve(6 * n + 16);
-    twins_.reserve(6 * n + 16);
-  }
+  // A triangulation of the sphere with n + 1 vertices has 2n - 2 triangles, and each insertion
+  // frees its cavity before filling it, so 2n slots always suffice: allocate them once.
+  Builder(const Point* points, std::size_t n)
+      : p_(points), vertices_(6 * n), twins_(6 * n), fan_(n + 1, -1), mark_(2 * n, 0) {}
 
   void start(std::int32_t a, std::int32_t b, std::int32_t c) {  // a, b, c counter-clockwise
     std::int32_t t = make(a, b, c);
@@ -49,10 +49,7 @@ class Builder {
       t = free_.back();
       free_.pop_back();
     } else {
-      t = static_cast<std::int32_t>(vertices_.size() / 3);
-      vertices_.resize(vertices_.size() + 3);
-      twins_.resize(twins_.size() + 3);
-      mark_.push_back(0);
+      t = slots_++;
     }
     vertices_[3 * t] = a;
     vertices_[3 * t + 1] = b;
@@ -80,21 +77,23 @@ class Builder {
   std::int32_t locate(std::int32_t v) {
     const Point& q = pt(v);
     std::int32_t t = last_;
+    std::int32_t entered = -1;  // half-edge we came in through: q is known to be on its left
     for (;;) {
       // Start at a varying edge: a deterministic walk can cycle only in degenerate ways, but
       // rotating the start costs nothing.
       seed_ = seed_ * 1103515245u + 12345u;
       int first = static_cast<int>((seed_ >> 16) % 3);
-      bool moved = false;
+      std::int32_t next = -1;
       for (int k = 0; k < 3; ++k) {
         std::int32_t e = 3 * t + (first + k) % 3;
-        if (orient(pt(vertices_[e]), pt(vertices_[next_halfedge(e)]), q) < 0) {
-          t = twins_[e] / 3;
-          moved = true;
+        if (e != entered && orient(pt(vertices_[e]), pt(vertices_[next_halfedge(e)]), q) < 0) {
+          next = twins_[e];
           break;
         }
       }
-      if (!moved) break;
+      if (next < 0) break;
+      t = next / 3;
+      entered = next;
       if (ghost(t)) return t;  // v is strictly outside the hull, beyond this ghost's edge
     }
     for (int k = 0; k < 3; ++k)
@@ -178,11 +177,11 @@ class Builder {
   std::vector<Edge> boundary_;
   std::vector<std::uint32_t> mark_;
   std::uint32_t stamp_ = 0, seed_ = 12345u;
-  std::int32_t last_ = 0;
+  std::int32_t last_ = 0, slots_ = 0;
 };
 
 Triangulation Builder::finish() const {
-  std::size_t slots = vertices_.size() / 3;
+  std::size_t slots = static_cast<std::size_t>(slots_);
   std::vector<char> dead(slots, 0);
   for (std::int32_t t : free_) dead[t] = 1;
   std::vector<std::int32_t> index(slots, -1);

@@ -34,18 +34,22 @@ std::vector<std::int32_t> hilbert_order(const Point* points, std::size_t n, Prog
     ymin = std::min(ymin, points[i].y);
     ymax = std::max(ymax, points[i].y);
   }
+  // About four points per cell is enough resolution for locality; fewer levels, faster keys.
+  int levels = 4;
+  while (levels < 16 && (std::size_t(1) << (2 * levels)) < n / 4) ++levels;
+  const double cells = static_cast<double>((1u << levels) - 1);
   const double extent = std::max(xmax - xmin, ymax - ymin);
-  const double scale = extent > 0 ? 65535.0 / extent : 0.0;
+  const double scale = extent > 0 ? cells / extent : 0.0;
   // key (32 bits) | index (32 bits); the order is only a heuristic, so rounding is harmless.
   std::vector<std::uint64_t> keys(n), tmp(n);
   for (std::size_t i = 0; i < n; ++i) {
-    auto qx = static_cast<std::uint32_t>(std::min(65535.0, (points[i].x - xmin) * scale));
-    auto qy = static_cast<std::uint32_t>(std::min(65535.0, (points[i].y - ymin) * scale));
-    keys[i] = (std::uint64_t(hilbert_index(qx, qy)) << 32) | std::uint64_t(i);
+    auto qx = static_cast<std::uint32_t>(std::min(cells, (points[i].x - xmin) * scale));
+    auto qy = static_cast<std::uint32_t>(std::min(cells, (points[i].y - ymin) * scale));
+    keys[i] = (std::uint64_t(hilbert_index(qx, qy, levels)) << 32) | std::uint64_t(i);
     if (progress) progress->tick(0.0);  // polls for cancel only; the sort is a small stage
   }
-  // LSD radix sort on the 32 key bits, 11 bits per pass; stable, so ties keep input order.
-  for (int shift = 32; shift < 64; shift += 11) {
+  // LSD radix sort on the 2 * levels key bits, 11 bits per pass; stable: ties keep input order.
+  for (int shift = 32; shift < 32 + 2 * levels; shift += 11) {
     std::array<std::size_t, 2048> count{};
     for (auto k : keys) ++count[(k >> shift) & 2047];
     std::size_t sum = 0;
@@ -72,7 +76,7 @@ std::vector<std::int32_t> brio_order(const Point* points, std::size_t n, Progres
   std::vector<Point> round_points;
   std::size_t end = n;
   while (end > 0) {
-    std::size_t begin = end > 64 ? end / 2 : 0;
+    std::size_t begin = end > 64 ? end / 4 : 0;  // the last round holds 3/4 of the points
     round_points.resize(end - begin);
     for (std::size_t i = begin; i < end; ++i) round_points[i - begin] = points[order[i]];
     std::vector<std::int32_t> local = hilbert_order(round_points.data(), end - begin, progress);

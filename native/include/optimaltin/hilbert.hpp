@@ -2,8 +2,8 @@
 //
 // Consecutive points in this order are close in the plane, which keeps point location walks of
 // the incremental Delaunay construction short (and gives the MWT quadtree its array order).
-// Coordinates are quantised to a 2^16 x 2^16 grid over the bounding square; points in one cell
-// keep their input order. O(n) with a three-pass radix sort.
+// Coordinates are quantised to a 2^L x 2^L grid over the bounding square (L <= 16, about four
+// points per cell); points in one cell keep their input order. O(n) with a three-pass radix sort.
 #pragma once
 
 #include <cstddef>
@@ -23,7 +23,7 @@ std::vector<std::int32_t> hilbert_order(const Point* points, std::size_t n,
                                         Progress* progress = nullptr);
 
 // Biased randomised insertion order (Amenta, Choi & Rote 2003): a seeded shuffle cut into rounds
-// of doubling size (the last round holds half the points), each round in Hilbert order. Early
+// of growing size (the last round holds 3/4 of the points), each round in Hilbert order. Early
 // rounds give a coarse triangulation of the whole domain, so later cavities stay small.
 std::vector<std::int32_t> brio_order(const Point* points, std::size_t n,
                                      Progress* progress = nullptr);
