@@ -37,7 +37,9 @@ bool locally_delaunay(const Point* points, const std::int32_t* triangles,
                       const std::int32_t* halfedges, std::size_t m) {
   for (std::size_t e = 0; e < 3 * m; ++e) {
     std::int32_t twin = halfedges[e];
-    if (twin < 0) continue;
+    // One test per interior edge: the in-circle sign of the quadrilateral is the same from both
+    // sides (the lifted determinant is invariant under the even permutation swapping the pairs).
+    if (twin < static_cast<std::int32_t>(e)) continue;
     std::size_t t = e / 3;
     std::int32_t apex = triangles[3 * (twin / 3) + (twin % 3 + 2) % 3];  // start of prev(twin)
     const std::int32_t* v = triangles + 3 * t;

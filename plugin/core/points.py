@@ -72,15 +72,22 @@ def prepare_points(xy, z, ids=None, duplicates=DUPLICATES_ERROR):
     if n < 3:
         raise InputError(f"the input has {n} point(s); a TIN needs at least 3")
     merged = 0
-    order = np.lexsort((xy[:, 1], xy[:, 0]))
-    sorted_xy = xy[order]
-    same_as_previous = (sorted_xy[1:] == sorted_xy[:-1]).all(axis=1)
-    if same_as_previous.any():
+    if _has_duplicates(xy):
+        order = np.lexsort((xy[:, 1], xy[:, 0]))
+        sorted_xy = xy[order]
+        same_as_previous = (sorted_xy[1:] == sorted_xy[:-1]).all(axis=1)
         xy, z, ids, merged = _merge_duplicates(xy, z, ids, order, same_as_previous, duplicates)
         if len(z) < 3:
             raise InputError(f"after merging duplicates {len(z)} distinct point(s) remain; "
                              "a TIN needs at least 3")
     return PointSet(xy, z, ids, merged)
+
+
+def _has_duplicates(xy):
+    # Rows as complex numbers sort lexicographically by (x, y) in one fast pass (lexsort is ~10x
+    # slower at 1e7 rows); -0.0 == 0.0, like the exact predicates see it.
+    keys = np.sort(xy.view(np.complex128).reshape(-1))
+    return bool((keys[1:] == keys[:-1]).any())
 
 
 def _merge_duplicates(xy, z, ids, order, same_as_previous, rule):

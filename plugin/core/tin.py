@@ -48,8 +48,16 @@ class Tin:
 
     @cached_property
     def on_hull(self):
-        """Points on the convex hull boundary (exact; includes points inside hull edges)."""
-        return _native.convex_hull_mask(self.xy)
+        """Points on the convex hull boundary (exact; includes points inside hull edges).
+
+        A triangulation with half-edges covers the hull with every hull point as a vertex, so the
+        hull points are the ends of the half-edges without a twin; otherwise the exact hull.
+        """
+        if self.halfedges is None:
+            return _native.convex_hull_mask(self.xy)
+        mask = np.zeros(len(self.z), dtype=bool)
+        mask[self.triangles.reshape(-1)[self.halfedges < 0]] = True
+        return mask
 
     @cached_property
     def local_min_with_hull(self):
