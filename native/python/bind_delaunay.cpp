@@ -121,6 +121,24 @@ void bind_delaunay(py::module_& m) {
       "Per-triangle area, slope_deg, aspect_deg (-1: flat) and min_angle_deg.");
 
   m.def(
+      "unique_edges",
+      [](IndexArray triangles, IndexArray halfedges) {
+        if (triangles.ndim() != 2 || triangles.shape(1) != 3 ||
+            halfedges.size() != 3 * triangles.shape(0))
+          throw py::value_error("triangles must be (m, 3) and halfedges (3m,)");
+        std::vector<std::int32_t> edges;
+        {
+          py::gil_scoped_release release;
+          edges = optimaltin::unique_edges(triangles.data(), halfedges.data(),
+                                           static_cast<std::size_t>(triangles.shape(0)));
+        }
+        auto count = static_cast<py::ssize_t>(edges.size() / 2);
+        return to_numpy(std::move(edges), {count, 2});
+      },
+      py::arg("triangles"), py::arg("halfedges"),
+      "Undirected edges (E, 2) int32, a < b, one per edge, from a triangulation with half-edges.");
+
+  m.def(
       "convex_hull_mask",
       [](PointArray xy) {
         const auto* points = as_points(xy, "xy");

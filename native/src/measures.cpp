@@ -48,6 +48,20 @@ bool locally_delaunay(const Point* points, const std::int32_t* triangles,
   return true;
 }
 
+std::vector<std::int32_t> unique_edges(const std::int32_t* triangles, const std::int32_t* halfedges,
+                                       std::size_t m) {
+  std::vector<std::int32_t> edges;
+  edges.reserve(3 * m + 6);  // E = (3m + hull edges) / 2 <= 3m / 2 + n
+  for (std::size_t e = 0; e < 3 * m; ++e) {
+    std::int32_t twin = halfedges[e];
+    if (twin >= 0 && twin < static_cast<std::int32_t>(e)) continue;
+    std::int32_t a = triangles[e], b = triangles[e % 3 == 2 ? e - 2 : e + 1];
+    edges.push_back(std::min(a, b));
+    edges.push_back(std::max(a, b));
+  }
+  return edges;
+}
+
 namespace {
 
 using Interval = CGAL::Interval_nt<false>;  // inside Protect_FPU_rounding (rounding upwards)

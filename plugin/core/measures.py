@@ -9,23 +9,19 @@ import numpy as np
 def edges_from_triangles(triangles, halfedges=None):
     """Undirected edges ``(E, 2)`` int32 with ``edges[:, 0] < edges[:, 1]``.
 
-    With ``halfedges`` (twins, -1 on the hull) this is linear; otherwise edges are deduplicated.
+    With ``halfedges`` (twins, -1 on the hull) this is one native linear pass; otherwise edges
+    are deduplicated (``np.unique``).
     """
-    triangles = np.asarray(triangles)
-    start = triangles.reshape(-1)
-    end = triangles[:, [1, 2, 0]].reshape(-1)
     if halfedges is not None:
-        e = np.arange(len(start))
-        once = (halfedges < 0) | (e < halfedges)
-        a, b = start[once], end[once]
-    else:
-        a, b = start, end
+        from . import _native
+        return _native.unique_edges(triangles, halfedges)
+    triangles = np.asarray(triangles)
+    a = triangles.reshape(-1)
+    b = triangles[:, [1, 2, 0]].reshape(-1)
     edges = np.stack([np.minimum(a, b), np.maximum(a, b)], axis=1).astype(np.int32)
-    if halfedges is None:
-        key = edges[:, 0].astype(np.int64) << 32 | edges[:, 1].astype(np.int64)
-        _, first = np.unique(key, return_index=True)
-        edges = edges[np.sort(first)]
-    return edges
+    key = edges[:, 0].astype(np.int64) << 32 | edges[:, 1].astype(np.int64)
+    _, first = np.unique(key, return_index=True)
+    return edges[np.sort(first)]
 
 
 def vertex_degrees(n, edges):

@@ -20,6 +20,11 @@ std::vector<std::uint8_t> convex_hull_mask(const Point* points, std::size_t n);
 bool locally_delaunay(const Point* points, const std::int32_t* triangles,
                       const std::int32_t* halfedges, std::size_t m);
 
+// Undirected edges of a triangulation with half-edges: one (a, b), a < b, per edge, in the order
+// of its first half-edge. Linear.
+std::vector<std::int32_t> unique_edges(const std::int32_t* triangles, const std::int32_t* halfedges,
+                                       std::size_t m);
+
 // Order of each triangle: the number of points strictly inside its circumcircle (points on the
 // circle do not count); -1 for a degenerate (zero-area) triangle. Either orientation is accepted. Candidates come from a
 // bucket grid searched over a box that encloses the circumcircle with certainty (the centre and
