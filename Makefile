@@ -49,7 +49,12 @@ stage:
 install: deps build
 	rm -rf $(PLUGINS_DIR)/optimal_tin && mkdir -p $(PLUGINS_DIR)
 	cp -r $(STAGE) $(PLUGINS_DIR)/optimal_tin
-	$(QGIS_PROCESS) plugins enable optimal_tin >/dev/null
+	@# `plugins enable` exits 1 when the plugin is already enabled: enable only when needed, then
+	@# check that qgis_process really loads it ("* optimal_tin" = loaded with its provider).
+	@$(QGIS_PROCESS) plugins 2>/dev/null | grep -qx '\* optimal_tin' \
+	  || $(QGIS_PROCESS) plugins enable optimal_tin >/dev/null 2>&1 || true
+	@$(QGIS_PROCESS) plugins 2>/dev/null | grep -qx '\* optimal_tin' \
+	  || { echo "error: qgis_process does not load the optimal_tin plugin" >&2; exit 1; }
 	@echo "installed and enabled in $(PLUGINS_DIR)/optimal_tin"
 
 demo: install

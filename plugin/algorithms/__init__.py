@@ -1,0 +1,6 @@
+"""Processing algorithms of the ``optimaltin`` provider, one module each."""
+from .delaunay_tin import DelaunayTinAlgorithm
+from .tin_statistics import TinStatisticsAlgorithm
+
+#: The provider's algorithms, in toolbox order.
+ALGORITHMS = (DelaunayTinAlgorithm, TinStatisticsAlgorithm)
