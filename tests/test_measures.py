@@ -428,3 +428,19 @@ def test_shape_measures_are_scale_invariant(scale):
                 f"{key} at scale {scale!r}, z={z.tolist()}: {got[key].tolist()} != {ref[key].tolist()}"
         if 1e-300 < scale * scale < 1e300:
             assert np.allclose(got["area"], ref["area"] * scale * scale, rtol=1e-12, atol=0)
+
+
+def test_tin_from_triangles_orients_exactly_and_flags_zero_area():
+    # A near-degenerate sliver given clockwise, a plain clockwise triangle and an exactly
+    # collinear one: the first two come back counter-clockwise (checked with Fractions), the
+    # third is flagged.
+    eps = 2.0 ** -52
+    xy = np.array([[0.5, 0.5], [12.0, 12.0], [24.0, 24.0 + 24 * eps], [0.0, 1.0], [2.0, 2.0]])
+    pts = core.PointSet(xy, np.zeros(5), np.arange(5))
+    clockwise = [[0, 2, 1], [0, 3, 4]]  # the second is genuinely clockwise
+    flat = [[0, 1, 4]]  # exactly collinear: zero area
+    tin = core.tin_from_triangles(pts, clockwise + flat)
+    for row in tin.triangles[:2]:
+        assert oracle.orient(*(tuple(xy[i]) for i in row)) > 0
+    assert tin.zero_area.tolist() == [False, False, True]
+    assert tin.order[2] == -1

@@ -121,6 +121,24 @@ void bind_delaunay(py::module_& m) {
       "Per-triangle area, slope_deg, aspect_deg (-1: flat) and min_angle_deg.");
 
   m.def(
+      "triangle_orientations",
+      [](PointArray xy, IndexArray triangles) {
+        const auto* points = as_points(xy, "xy");
+        const std::int32_t* t = checked_triangles(triangles, static_cast<std::size_t>(xy.shape(0)));
+        py::array_t<std::int8_t> out(triangles.shape(0));
+        std::int8_t* o = out.mutable_data();
+        {
+          py::gil_scoped_release release;
+          for (py::ssize_t i = 0; i < triangles.shape(0); ++i)
+            o[i] = static_cast<std::int8_t>(
+                optimaltin::orient(points[t[3 * i]], points[t[3 * i + 1]], points[t[3 * i + 2]]));
+        }
+        return out;
+      },
+      py::arg("xy"), py::arg("triangles"),
+      "Exact orientation of each triangle: +1 counter-clockwise, -1 clockwise, 0 zero area.");
+
+  m.def(
       "unique_edges",
       [](IndexArray triangles, IndexArray halfedges) {
         if (triangles.ndim() != 2 || triangles.shape(1) != 3 ||

@@ -131,16 +131,14 @@ class TinStatisticsAlgorithm(TinAlgorithmBase):
                 "INPUT has no Z, so the vertices' z and local minima are unknown: give VERTICES "
                 "(the points the TIN was made from, with Z or Z_FIELD) or leave OUTPUT_VERTICES "
                 "empty")
-        triangles = ccw(points.xy, points.triangles)
-        degenerate = int((triangles.orientation == 0).sum())
-        if degenerate:
-            steps.pushWarning(f"{degenerate} triangle(s) have zero area (first: feature id "
-                              f"{int(features.fids[np.flatnonzero(triangles.orientation == 0)[0]])})")
-
         steps.setCurrentStep(1)
         try:
             point_set = core.prepare_points(points.xy, points.z, points.ids)
-            tin = core.tin_from_triangles(point_set, triangles.triangles, **callbacks(steps))
+            tin = core.tin_from_triangles(point_set, points.triangles, **callbacks(steps))
+            if tin.zero_area.any():
+                first = int(features.fids[np.flatnonzero(tin.zero_area)[0]])
+                steps.pushWarning(f"{int(tin.zero_area.sum())} triangle(s) have zero area "
+                                  f"(first: feature id {first}); their order is reported as -1")
             summary = measure(tin, steps)
             layers = self.tinLayers(tin, [p.name for p in plans], steps)
         except core.CanceledError as exc:
@@ -273,24 +271,3 @@ def match_xy(a, b):
     match[order[positions] - k] = np.where(candidate < k, candidate, -1)
     return match
 
-
-class _Oriented:
-    def __init__(self, triangles, orientation):
-        self.triangles, self.orientation = triangles, orientation
-
-
-def ccw(xy, triangles):
-    """Triangles turned counter-clockwise (the data model's orientation) and their sign.
-
-    The sign is the floating-point cross product relative to the first corner; only a sliver
-    within rounding of zero area could get it wrong, and the core's order and angle measures
-    accept either orientation.
-    """
-    triangles = np.array(triangles, dtype=np.int64)
-    p0 = xy[triangles[:, 0]]
-    u = xy[triangles[:, 1]] - p0
-    v = xy[triangles[:, 2]] - p0
-    orientation = np.sign(u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0])
-    cw = orientation < 0
-    triangles[cw] = triangles[cw][:, [0, 2, 1]]
-    return _Oriented(triangles, orientation)

@@ -4,7 +4,13 @@ from functools import cached_property
 
 import numpy as np
 
-from . import _native
+try:
+    from . import _native
+except ImportError as exc:  # say what to do instead of a puzzling partial-import message
+    raise ImportError(
+        "the native module optimal_tin.core._native is missing or was built for another Python "
+        "(it must be built for /usr/bin/python3, the one QGIS runs): run `make build` "
+        f"(or `make install`) in the repository ({exc})") from exc
 from .errors import CanceledError, CollinearPointsError, DuplicatePointsError, InputError
 from .measures import (edge_lengths, edges_from_triangles, local_minima, triangle_attributes,
                        vertex_degrees)
@@ -28,6 +34,7 @@ class Tin:
         self.triangles = np.ascontiguousarray(triangles, dtype=np.int32)
         self.halfedges = halfedges
         self.optimal = optimal
+        self.zero_area = np.zeros(len(self.triangles), dtype=bool)
         self._callbacks = dict(progress=progress, is_canceled=is_canceled)
 
     xy = property(lambda self: self.points.xy)
@@ -128,13 +135,22 @@ def delaunay(points, z=None, progress=None, is_canceled=None):
 
 
 def tin_from_triangles(points, triangles, progress=None, is_canceled=None):
-    """Wrap an existing triangulation (e.g. read from a layer) to measure it."""
-    triangles = np.ascontiguousarray(triangles, dtype=np.int32)
+    """Wrap an existing triangulation (e.g. read from a layer) to measure it.
+
+    Triangles are turned counter-clockwise with the exact orientation predicate; zero-area
+    triangles are kept (their order is -1) and marked in ``tin.zero_area``.
+    """
+    triangles = np.array(triangles, dtype=np.int32)
     if triangles.ndim != 2 or triangles.shape[1] != 3:
         raise InputError(f"triangles must have shape (m, 3), got {triangles.shape}")
     if len(triangles) and (triangles.min() < 0 or triangles.max() >= len(points)):
         raise InputError("triangle vertex index out of range")
-    return Tin(points, triangles, progress=progress, is_canceled=is_canceled)
+    orientation = _native.triangle_orientations(points.xy, triangles)
+    clockwise = orientation < 0
+    triangles[clockwise] = triangles[clockwise][:, [0, 2, 1]]
+    tin = Tin(points, triangles, progress=progress, is_canceled=is_canceled)
+    tin.zero_area = orientation == 0
+    return tin
 
 
 def _call_native(function, *args, progress=None, is_canceled=None):
