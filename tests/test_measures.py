@@ -444,3 +444,14 @@ def test_tin_from_triangles_orients_exactly_and_flags_zero_area():
         assert oracle.orient(*(tuple(xy[i]) for i in row)) > 0
     assert tin.zero_area.tolist() == [False, False, True]
     assert tin.order[2] == -1
+
+
+def test_summary_reports_progress_and_stops_on_cancel():
+    rng = np.random.default_rng(5)
+    tin = core.delaunay(core.prepare_points(rng.random((200, 2)), rng.random(200)))
+    seen = []
+    tin.summary(progress=seen.append)
+    assert seen == sorted(seen) and seen[-1] == 1.0
+    fresh = core.delaunay(core.prepare_points(rng.random((200, 2)), rng.random(200)))
+    with pytest.raises(core.CanceledError):
+        fresh.summary(is_canceled=lambda: True)

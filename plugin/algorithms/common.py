@@ -170,20 +170,12 @@ def check_canceled(feedback):
         raise QgsProcessingException("Canceled: nothing was written")
 
 
-#: The measures of a ``core.Tin`` (cached properties), computed one at a time so that a cancel
-#: is seen between them: ``Tin.summary()`` alone takes ~2.5 s at 1e6 points.
-TIN_MEASURES = ("edges", "edge_lengths", "degree", "on_hull", "local_min_with_hull",
-                "local_min", "order", "attributes")
-
-
 def measure(tin, feedback):
-    """``tin.summary()``, checking for cancel between its parts (each < ~1 s at 1e6 points)."""
-    for done, name in enumerate(TIN_MEASURES):
-        check_canceled(feedback)
-        getattr(tin, name)
-        feedback.setProgress(100.0 * (done + 1) / (len(TIN_MEASURES) + 1))
-    check_canceled(feedback)
-    return tin.summary()
+    """``tin.summary()`` with progress, raising on cancel between its measures."""
+    try:
+        return tin.summary(**callbacks(feedback))
+    except core.CanceledError as exc:
+        raise QgsProcessingException("Canceled: nothing was written") from exc
 
 
 class OutputPlan:

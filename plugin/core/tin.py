@@ -91,8 +91,23 @@ class Tin:
     def attributes(self):
         return triangle_attributes(self.xy, self.z, self.triangles)
 
-    def summary(self):
-        """The outputs every algorithm reports (names as in the Processing results)."""
+    #: The measures behind ``summary()``, computed one at a time so that a cancel is seen between
+    #: them (each takes well under a second at 1e6 points).
+    MEASURES = ("edges", "edge_lengths", "degree", "on_hull", "local_min_with_hull", "local_min",
+                "order", "attributes")
+
+    def summary(self, progress=None, is_canceled=None):
+        """The outputs every algorithm reports (names as in the Processing results).
+
+        ``progress(fraction)`` and ``is_canceled()`` are called between the measures; a cancel
+        raises CanceledError.
+        """
+        for done, name in enumerate(self.MEASURES):
+            if is_canceled is not None and is_canceled():
+                raise CanceledError("canceled")
+            getattr(self, name)
+            if progress is not None:
+                progress((done + 1) / len(self.MEASURES))
         return {
             "NUM_POINTS": len(self.z),
             "NUM_TRIANGLES": len(self.triangles),
