@@ -37,7 +37,7 @@ class Builder {
     fill_cavity(v);
   }
 
-  Triangulation finish() const;
+  Triangulation finish();
 
  private:
   const Point& pt(std::int32_t v) const { return p_[v]; }
@@ -180,28 +180,31 @@ class Builder {
   std::int32_t last_ = 0, slots_ = 0;
 };
 
-Triangulation Builder::finish() const {
-  std::size_t slots = static_cast<std::size_t>(slots_);
-  std::vector<char> dead(slots, 0);
-  for (std::int32_t t : free_) dead[t] = 1;
-  std::vector<std::int32_t> index(slots, -1);
-  std::int32_t m = 0;
-  for (std::size_t t = 0; t < slots; ++t)
-    if (!dead[t] && !ghost(static_cast<std::int32_t>(t))) index[t] = m++;
-  Triangulation out;
-  out.triangles.resize(3 * static_cast<std::size_t>(m));
-  out.halfedges.resize(3 * static_cast<std::size_t>(m));
-  for (std::size_t t = 0; t < slots; ++t) {
-    if (index[t] < 0) continue;
+// Compacts the finite triangles in place and hands the arrays over: no second allocation (fresh
+// pages cost more than the copy at 1e7 points).
+Triangulation Builder::finish() {
+  constexpr std::uint32_t kNone = 0xffffffffu;
+  // mark_ becomes the new index of each slot (kNone: freed or ghost).
+  for (std::int32_t t : free_) mark_[t] = kNone;
+  std::uint32_t m = 0;
+  for (std::int32_t t = 0; t < slots_; ++t)
+    mark_[t] = (mark_[t] == kNone || ghost(t)) ? kNone : m++;
+  for (std::int32_t t = 0; t < slots_; ++t) {
+    std::uint32_t to = mark_[t];
+    if (to == kNone) continue;  // to <= t: writes only land on slots already read
     for (int k = 0; k < 3; ++k) {
-      std::int32_t e = static_cast<std::int32_t>(3 * t + k);
-      std::int32_t f = 3 * index[t] + k;
-      out.triangles[f] = vertices_[e];
+      std::int32_t e = 3 * t + k, f = static_cast<std::int32_t>(3 * to) + k;
       std::int32_t twin = twins_[e];
-      std::int32_t u = index[twin / 3];
-      out.halfedges[f] = u < 0 ? -1 : 3 * u + twin % 3;
+      std::uint32_t u = mark_[twin / 3];
+      vertices_[f] = vertices_[e];
+      twins_[f] = u == kNone ? -1 : static_cast<std::int32_t>(3 * u) + twin % 3;
     }
   }
+  vertices_.resize(3 * std::size_t(m));
+  twins_.resize(3 * std::size_t(m));
+  Triangulation out;
+  out.triangles = std::move(vertices_);
+  out.halfedges = std::move(twins_);
   return out;
 }
 
