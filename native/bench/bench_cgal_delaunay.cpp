@@ -5,8 +5,7 @@
 //   bench_cgal_delaunay --file points.bin [--dataset NAME] [--variant info|plain]
 //   bench_cgal_delaunay --dist uniform|normal|clustered|grid --n N [--seed S]
 //
-// Same inputs as bench_delaunay (points.bin: uint64 n, then n pairs of float64 x, y; the seeded
-// generators are copies of bench_delaunay.cpp's and must stay identical to them).
+// Same inputs as bench_delaunay (bench_inputs.hpp: points files and seeded generators).
 // variant info (default): vertices carry their input index (Triangulation_vertex_base_with_info_2)
 //   and the points are inserted as a range of (point, index) pairs — CGAL spatially sorts such a
 //   range (Hilbert, median policy) before inserting; wall_s times that insertion. extract_s
@@ -20,6 +19,8 @@
 #ifndef CGAL_NDEBUG
 #define CGAL_NDEBUG
 #endif
+
+#include "bench_inputs.hpp"
 
 #include <CGAL/Delaunay_triangulation_2.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -47,9 +48,8 @@ using Tds = CGAL::Triangulation_data_structure_2<Vb>;
 using IndexedDelaunay = CGAL::Delaunay_triangulation_2<Kernel, Tds>;
 using PlainDelaunay = CGAL::Delaunay_triangulation_2<Kernel>;
 
-struct Point {
-  double x, y;
-};
+using bench::Point;
+using namespace bench;
 
 struct Args {
   std::string file, dist, dataset, variant = "info";
@@ -83,71 +83,6 @@ Args parse(int argc, char** argv) {
   if (!a.dist.empty() && a.n == 0) usage("--dist needs --n");
   if (a.variant != "info" && a.variant != "plain") usage("--variant is info or plain");
   return a;
-}
-
-std::vector<Point> read_points(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot open " + path);
-  std::uint64_t n = 0;
-  in.read(reinterpret_cast<char*>(&n), sizeof n);
-  std::vector<Point> p(n);
-  in.read(reinterpret_cast<char*>(p.data()), static_cast<std::streamsize>(n * sizeof(Point)));
-  if (!in) throw std::runtime_error("short file " + path);
-  return p;
-}
-
-// Identical to bench_delaunay.cpp's generate().
-std::vector<Point> generate(const std::string& dist, std::size_t n, std::uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  std::vector<Point> p(n);
-  if (dist == "uniform") {
-    std::uniform_real_distribution<double> u(0.0, 1.0);
-    for (auto& q : p) q = {u(rng), u(rng)};
-  } else if (dist == "normal") {
-    std::normal_distribution<double> g(0.0, 1.0);
-    for (auto& q : p) q = {g(rng), g(rng)};
-  } else if (dist == "clustered") {
-    std::uniform_real_distribution<double> u(0.0, 1.0);
-    std::vector<Point> centre(100);
-    for (auto& c : centre) c = {u(rng), u(rng)};
-    std::uniform_int_distribution<std::size_t> pick(0, centre.size() - 1);
-    std::normal_distribution<double> g(0.0, 0.005);
-    for (auto& q : p) {
-      const Point& c = centre[pick(rng)];
-      q = {c.x + g(rng), c.y + g(rng)};
-    }
-  } else if (dist == "grid") {
-    auto side = static_cast<std::size_t>(std::ceil(std::sqrt(static_cast<double>(n))));
-    for (std::size_t i = 0; i < n; ++i)
-      p[i] = {static_cast<double>(i % side), static_cast<double>(i / side)};
-  } else {
-    usage(("unknown distribution " + dist).c_str());
-  }
-  return p;
-}
-
-double cpu_seconds() {
-  timespec ts;
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-
-// A "VmRSS:" / "VmHWM:" line of /proc/self/status, in MiB. VmHWM is the peak of this program
-// image alone; getrusage's ru_maxrss would also count the RSS of the parent that forked it
-// (the kernel keeps the pre-exec high-water mark), which is large when the parent is Python.
-double status_mib(const char* key) {
-  std::ifstream status("/proc/self/status");
-  std::string line;
-  while (std::getline(status, line))
-    if (line.rfind(key, 0) == 0) return std::stod(line.substr(std::strlen(key))) / 1024.0;
-  return -1.0;
-}
-double rss_mib() { return status_mib("VmRSS:"); }
-double peak_rss_mib() { return status_mib("VmHWM:"); }
-
-using Clock = std::chrono::steady_clock;
-double seconds(Clock::time_point a, Clock::time_point b) {
-  return std::chrono::duration<double>(b - a).count();
 }
 
 }  // namespace

@@ -27,11 +27,13 @@
 #include <string>
 #include <vector>
 
+#include "bench_inputs.hpp"
 #include "optimaltin/delaunay.hpp"
 
 namespace {
 
 using optimaltin::Point;
+using namespace bench;
 
 struct Args {
   std::string file, dist, dataset, dump;
@@ -65,73 +67,6 @@ Args parse(int argc, char** argv) {
   if (!a.dist.empty() && a.n == 0) usage("--dist needs --n");
   return a;
 }
-
-std::vector<Point> read_points(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot open " + path);
-  std::uint64_t n = 0;
-  in.read(reinterpret_cast<char*>(&n), sizeof n);
-  std::vector<Point> p(n);
-  in.read(reinterpret_cast<char*>(p.data()), static_cast<std::streamsize>(n * sizeof(Point)));
-  if (!in) throw std::runtime_error("short file " + path);
-  return p;
-}
-
-void write_points(const std::string& path, const std::vector<Point>& p) {
-  std::ofstream out(path, std::ios::binary);
-  std::uint64_t n = p.size();
-  out.write(reinterpret_cast<const char*>(&n), sizeof n);
-  out.write(reinterpret_cast<const char*>(p.data()), static_cast<std::streamsize>(n * sizeof(Point)));
-  if (!out) throw std::runtime_error("cannot write " + path);
-}
-
-std::vector<Point> generate(const std::string& dist, std::size_t n, std::uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  std::vector<Point> p(n);
-  if (dist == "uniform") {
-    std::uniform_real_distribution<double> u(0.0, 1.0);
-    for (auto& q : p) q = {u(rng), u(rng)};
-  } else if (dist == "normal") {
-    std::normal_distribution<double> g(0.0, 1.0);
-    for (auto& q : p) q = {g(rng), g(rng)};
-  } else if (dist == "clustered") {
-    std::uniform_real_distribution<double> u(0.0, 1.0);
-    std::vector<Point> centre(100);
-    for (auto& c : centre) c = {u(rng), u(rng)};
-    std::uniform_int_distribution<std::size_t> pick(0, centre.size() - 1);
-    std::normal_distribution<double> g(0.0, 0.005);
-    for (auto& q : p) {
-      const Point& c = centre[pick(rng)];
-      q = {c.x + g(rng), c.y + g(rng)};
-    }
-  } else if (dist == "grid") {
-    auto side = static_cast<std::size_t>(std::ceil(std::sqrt(static_cast<double>(n))));
-    for (std::size_t i = 0; i < n; ++i)
-      p[i] = {static_cast<double>(i % side), static_cast<double>(i / side)};
-  } else {
-    usage(("unknown distribution " + dist).c_str());
-  }
-  return p;
-}
-
-double cpu_seconds() {
-  timespec ts;
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-
-// A "VmRSS:" / "VmHWM:" line of /proc/self/status, in MiB. VmHWM is the peak of this program
-// image alone; getrusage's ru_maxrss would also count the RSS of the parent that forked it
-// (the kernel keeps the pre-exec high-water mark), which is large when the parent is Python.
-double status_mib(const char* key) {
-  std::ifstream status("/proc/self/status");
-  std::string line;
-  while (std::getline(status, line))
-    if (line.rfind(key, 0) == 0) return std::stod(line.substr(std::strlen(key))) / 1024.0;
-  return -1.0;
-}
-double rss_mib() { return status_mib("VmRSS:"); }
-double peak_rss_mib() { return status_mib("VmHWM:"); }
 
 }  // namespace
 
