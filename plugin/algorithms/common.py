@@ -165,6 +165,15 @@ def forget_load(context, keys):
     context.setLayersToLoadOnCompletion(layers)
 
 
+def warn_if_geographic(crs, what, feedback):
+    """Degrees as coordinates distort every length and angle: say so, and go on."""
+    if crs.isValid() and crs.isGeographic():
+        feedback.pushWarning(
+            f"{what} is in a geographic CRS ({crs.authid() or crs.description()}): "
+            "triangulating degrees distorts lengths, angles and slopes. Reproject the layer "
+            "to a projected CRS (e.g. its UTM zone) for meaningful results; continuing.")
+
+
 def check_canceled(feedback):
     if feedback.isCanceled():
         raise QgsProcessingException("Canceled: nothing was written")
@@ -467,12 +476,7 @@ class TinAlgorithmBase(QgsProcessingAlgorithm):
                 f"(no Z). Set {z_name} to the field holding the elevation"
                 + (f" (numeric fields: {', '.join(numeric)})" if numeric else "")
                 + " or use a PointZ layer")
-        crs = source.sourceCrs()
-        if crs.isValid() and crs.isGeographic():
-            feedback.pushWarning(
-                f"{what} is in a geographic CRS ({crs.authid() or crs.description()}): "
-                "triangulating degrees distorts lengths, angles and slopes. Reproject the layer "
-                "to a projected CRS (e.g. its UTM zone) for meaningful results; continuing.")
+        warn_if_geographic(source.sourceCrs(), what, feedback)
         layer = self.parameterAsVectorLayer(parameters, input_name, context)
         try:
             if qgis_io.direct_file_source(parameters.get(input_name), layer):

@@ -7,7 +7,7 @@ from qgis.core import (QgsProcessing, QgsProcessingException,
 from ..io import qgis_io
 from .common import (DUPLICATE_OPTIONS, DUPLICATES, HELP_DEFINITIONS, INPUT, OUTPUT_VERTICES,
                      Z_FIELD, TinAlgorithmBase, callbacks, check_canceled, core, measure,
-                     sub_feedback)
+                     sub_feedback, warn_if_geographic)
 
 VERTICES = "VERTICES"
 #: Integer fields of our own triangles output: the input feature ids of the corners.
@@ -87,12 +87,7 @@ class TinStatisticsAlgorithm(TinAlgorithmBase):
                 "INPUT must be a layer of triangles (polygons); it is "
                 f"{QgsWkbTypes.displayString(source.wkbType()) or 'a table without geometry'}. "
                 "For elevation points use optimaltin:delaunaytin")
-        crs = source.sourceCrs()
-        if crs.isValid() and crs.isGeographic():
-            steps.pushWarning(
-                f"INPUT is in a geographic CRS ({crs.authid()}): lengths and angles in degrees "
-                "are distorted. Reproject the layer to a projected CRS for meaningful figures; "
-                "continuing.")
+        warn_if_geographic(source.sourceCrs(), "INPUT", steps)
         features = None
         progress = callbacks(steps)["progress"]
         if qgis_io.direct_file_source(parameters.get(INPUT),
