@@ -476,7 +476,8 @@ class TinAlgorithmBase(QgsProcessingAlgorithm):
                 f"(no Z). Set {z_name} to the field holding the elevation"
                 + (f" (numeric fields: {', '.join(numeric)})" if numeric else "")
                 + " or use a PointZ layer")
-        warn_if_geographic(source.sourceCrs(), what, feedback)
+        crs = source.sourceCrs()
+        warn_if_geographic(crs, what, feedback)
         layer = self.parameterAsVectorLayer(parameters, input_name, context)
         try:
             if qgis_io.direct_file_source(parameters.get(input_name), layer):

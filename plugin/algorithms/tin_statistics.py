@@ -87,7 +87,8 @@ class TinStatisticsAlgorithm(TinAlgorithmBase):
                 "INPUT must be a layer of triangles (polygons); it is "
                 f"{QgsWkbTypes.displayString(source.wkbType()) or 'a table without geometry'}. "
                 "For elevation points use optimaltin:delaunaytin")
-        warn_if_geographic(source.sourceCrs(), "INPUT", steps)
+        crs = source.sourceCrs()
+        warn_if_geographic(crs, "INPUT", steps)
         features = None
         progress = callbacks(steps)["progress"]
         if qgis_io.direct_file_source(parameters.get(INPUT),
