@@ -12,7 +12,7 @@ export QT_QPA_PLATFORM ?= offscreen
 
 APT_PACKAGES := qgis python3-qgis qgis-providers python3-gdal gdal-bin python3-shapely \
 	python3-numpy python3-scipy pybind11-dev python3-pybind11 libcgal-dev python3-pytest \
-	python3-hypothesis cmake g++ make xvfb sqlite3 libgtest-dev
+	python3-hypothesis cmake g++ make xvfb sqlite3 libsqlite3-dev libgtest-dev
 
 .PHONY: all deps build stage install demo test test-native test-python bench bench-delaunay clean
 
@@ -44,6 +44,7 @@ stage:
 	cp metadata.txt LICENSE $(STAGE)/
 	cp -r resources $(STAGE)/resources
 	cp $(BUILD)/native/_native*.so $(STAGE)/core/
+	cp $(BUILD)/native/_gpkg*.so $(STAGE)/io/
 	find $(STAGE) -name __pycache__ -prune -exec rm -rf {} +
 
 install: deps build

@@ -43,3 +43,12 @@ foreach(src ${BENCH_SOURCES})
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE optimaltin_core)
 endforeach()
+
+# ---------------------------------------------------------------------------------------------
+# The GeoPackage bulk writer: a second Python module, optimal_tin.io._gpkg (native/gpkg), the
+# only native code that does I/O. Linked with the system SQLite (Debian libsqlite3-dev) so that
+# it shares the library with Python's sqlite3 module; the geometry core above stays I/O-free.
+find_package(SQLite3 REQUIRED)
+pybind11_add_module(_gpkg gpkg/gpkg_bulk.cpp)
+target_link_libraries(_gpkg PRIVATE SQLite::SQLite3)
+target_compile_options(_gpkg PRIVATE -Wall -Wextra)

@@ -31,7 +31,14 @@ for name, folder in ((PKG, "plugin"), (f"{PKG}.core", "plugin/core"), (f"{PKG}.i
         module = types.ModuleType(name)
         module.__path__ = [str(REPO / folder)]
         sys.modules[name] = module
+# The native writer optimal_tin.io._gpkg as CMake builds it (build/native/_gpkg*.so): found by
+# gpkg_write's `from . import _gpkg` through the package path.  Every test runs with it and with
+# the pure-Python writer (the fallback when it is missing); see the `backend` fixture.
+NATIVE_DIR = str(REPO / "build" / "native")
+if NATIVE_DIR not in sys.modules[f"{PKG}.io"].__path__:
+    sys.modules[f"{PKG}.io"].__path__.append(NATIVE_DIR)
 gw = importlib.import_module(f"{PKG}.io.gpkg_write")
+NATIVE = gw._gpkg
 rd = importlib.import_module(f"{PKG}.io.ogr_read")
 CanceledError = importlib.import_module(f"{PKG}.core.errors").CanceledError
 
@@ -42,6 +49,17 @@ osr.UseExceptions()
 
 # ---------------------------------------------------------------------------------------------
 # helpers
+
+
+@pytest.fixture(autouse=True, params=["native", "python"])
+def backend(request, monkeypatch):
+    """Run every test with the native bulk writer and with the pure-Python one."""
+    if request.param == "native":
+        assert NATIVE is not None, "the native module _gpkg is not built: run `make build`"
+        monkeypatch.setattr(gw, "_gpkg", NATIVE)
+    else:
+        monkeypatch.setattr(gw, "_gpkg", None)
+    return request.param
 
 
 def utm_srs(code=32631):
@@ -132,7 +150,7 @@ def test_polygon_round_trip_is_bit_exact(tmp_path):
                                                defn.GetFieldDefn(i).GetSubType())
               for i in range(defn.GetFieldCount())}
     assert types_ == {"area": (ogr.OFTReal, ogr.OFSTNone),
-                      "order": (ogr.OFTInteger64, ogr.OFSTNone),
+                      "order": (ogr.OFTInteger, ogr.OFSTNone),  # int32: MEDIUMINT
                       "big": (ogr.OFTInteger64, ogr.OFSTNone),
                       "flat": (ogr.OFTInteger, ogr.OFSTBoolean)}
     ring = tri[:, [0, 1, 2, 0]]
@@ -420,24 +438,33 @@ def test_cancel_or_failure_on_an_existing_file_keeps_the_old_tables(tmp_path, mo
         gw.write_layers(path, [extra, replacement], utm_srs(), is_canceled=cancel_after(12))
     unchanged()
 
-    # an exception from inside the write rolls back too
-    real_blobs, calls = gw._blobs, []
+    # an exception from inside the write (here from the per-chunk callback, which both writers
+    # call between chunks, the native one from C++) rolls back too
+    calls = []
 
-    def failing_blobs(*args):
+    def failing(*args):
         calls.append(1)
         if len(calls) == 3:
             raise OSError("disk full (simulated)")
-        return real_blobs(*args)
-    monkeypatch.setattr(gw, "_blobs", failing_blobs)
+        return False
     with pytest.raises(OSError):
-        gw.write_layers(path, [replacement], utm_srs())
+        gw.write_layers(path, [replacement], utm_srs(), is_canceled=failing)
     assert len(calls) == 3
     unchanged()
     with pytest.raises(OSError):  # same on the temp-file route
         calls.clear()
-        gw.write_layers(path, [replacement], utm_srs(), replace_file=True)
+        gw.write_layers(path, [replacement], utm_srs(), replace_file=True, is_canceled=failing)
     assert path.read_bytes() == snapshot
-    monkeypatch.setattr(gw, "_blobs", real_blobs)
+    # a failure late in the add-table route: in the copy into the existing file
+    real_finish = gw._finish_layer
+
+    def failing_finish(*args, **kwargs):
+        raise OSError("disk full (simulated, while copying)")
+    monkeypatch.setattr(gw, "_finish_layer", failing_finish)
+    with pytest.raises(OSError):
+        gw.write_layers(path, [extra, replacement], utm_srs())
+    monkeypatch.setattr(gw, "_finish_layer", real_finish)
+    unchanged()
 
     # replace_file=True: the old file survives a cancel byte for byte
     with pytest.raises(CanceledError):
@@ -506,7 +533,8 @@ def test_srs_wkt2_is_stored_as_wkt1_and_read_back(tmp_path):
     assert ref.IsSame(expected)
 
 
-def test_rtree_fallback_when_shadow_tables_are_protected(tmp_path, monkeypatch):
+def test_rtree_fallback_when_shadow_tables_are_protected(tmp_path, monkeypatch, backend):
+    monkeypatch.setattr(gw, "_gpkg", None)  # the Python writer's fallback (sqlite3 connections)
     def refuse(*args, **kwargs):
         raise sqlite3.OperationalError("table rtree_tin_geom_node may not be modified")
     monkeypatch.setattr(gw, "rtree_bulk_load", refuse)
@@ -516,6 +544,63 @@ def test_rtree_fallback_when_shadow_tables_are_protected(tmp_path, monkeypatch):
     assert sql(path, "SELECT rtreecheck('rtree_tin_geom')") == [("ok",)]
     assert sql(path, "SELECT count(*) FROM rtree_tin_geom") == [(len(tri),)]
     validate(path)
+
+
+def dump(path):
+    """Every table of the file, row by row (gpkg_contents without its timestamp)."""
+    con = sqlite3.connect(path)
+    try:
+        schema = sorted(con.execute("SELECT type, name, tbl_name, sql FROM sqlite_master "
+                                    "WHERE name NOT LIKE 'sqlite_autoindex%'"))
+        tables = {}
+        for kind, name, _, statement in schema:
+            if kind != "table" or statement.startswith("CREATE VIRTUAL"):
+                continue
+            columns = "*" if name != "gpkg_contents" else (
+                "table_name, data_type, identifier, description, min_x, min_y, max_x, max_y, "
+                "srs_id")
+            tables[name] = con.execute(f'SELECT {columns} FROM "{name}" ORDER BY 1, 2').fetchall()
+        return schema, tables
+    finally:
+        con.close()
+
+
+def test_native_and_python_writers_write_the_same_tables(tmp_path, monkeypatch, backend):
+    """Table by table, byte by byte: features, blobs, metadata and the rtree shadow tables (the
+    same STR node contents), on the new-file and on the add-table route."""
+    # Each run of the fixture compares both writers, on a different mesh (a three-level rtree).
+    size, seed = {"native": (9000, 11), "python": (9500, 12)}[backend]
+    xyz, tri, edges = mesh(size, seed=seed)
+    layer_sets = [
+        [tin_layer(xyz, tri), gw.Layer("edges", "LINESTRING Z", xyz, edges, {
+            "v0": edges[:, 0].astype(np.int64), "length": np.full(len(edges), np.nan)}),
+         gw.Layer("nodes", "POINT Z", xyz, np.arange(len(xyz)), {
+             "deg": np.arange(len(xyz), dtype=np.int16), "u": np.arange(len(xyz), dtype=np.uint32)})],
+        [gw.Layer("more", "POINT Z", xyz, np.arange(77), {"k": np.arange(77) % 2 == 1})],
+    ]
+    files = {}
+    for name, module in (("native", NATIVE), ("python", None)):
+        monkeypatch.setattr(gw, "_gpkg", module)
+        path = tmp_path / f"{name}.gpkg"
+        gw.write_layers(path, layer_sets[0], utm_srs(), replace_file=True)
+        new_route = dump(path)
+        gw.write_layers(path, layer_sets[1], utm_srs(32632))  # add-table route, a new srs
+        validate(path)
+        files[name] = (path, new_route, dump(path))
+    (npath, n_new, n_added), (ppath, p_new, p_added) = files["native"], files["python"]
+    for native, python in ((n_new, p_new), (n_added, p_added)):
+        assert native[0] == python[0]  # the same schema (tables, rtrees, triggers)
+        assert native[1].keys() == python[1].keys()
+        for table in python[1]:
+            assert native[1][table] == python[1][table], table
+    assert "rtree_tin_geom_node" in n_added[1] and len(n_added[1]["rtree_tin_geom_node"]) > 300
+    for name in ("tin", "edges", "nodes", "more"):
+        rtree = f"rtree_{name}_geom"
+        assert sql(npath, f"SELECT rtreecheck('{rtree}')") == [("ok",)]
+        box = (500200.0, 500400.0, 6123600.0, 6123800.0)
+        assert rtree_ids(npath, rtree, box) == rtree_ids(ppath, rtree, box)
+    assert sql(npath, "SELECT srs_id FROM gpkg_geometry_columns WHERE table_name = 'more'") == [
+        (32632,)]
 
 
 # ---------------------------------------------------------------------------------------------

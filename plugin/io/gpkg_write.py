@@ -1,9 +1,11 @@
-"""Direct GeoPackage writer: sqlite3 + numpy, no OGR/QGIS feature loop.
+"""Direct GeoPackage writer: no OGR/QGIS feature loop.
 
 Why: an OGR or QGIS feature loop costs ~15 µs per feature plus 8-12 µs for GDAL's spatial index,
-i.e. ~50 s for 2e6 triangles.  Here the geometry blobs of a chunk are built by one numpy
-structured-array assignment, rows go in as multi-row INSERT statements and the R-tree is
-bulk-loaded (sort-tile-recursive) straight into the shadow tables of SQLite's rtree module.
+i.e. ~50 s for 2e6 triangles.  Here the rows of a table and its R-tree go into the file in bulk:
+by the native module ``_gpkg`` (native/gpkg/gpkg_bulk.cpp: one prepared INSERT bound straight
+from the numpy buffers, GIL released) or, when that module is missing, by sqlite3 + numpy (blobs
+of a chunk built by one structured-array assignment, multi-row INSERT statements); both bulk-load
+the R-tree (sort-tile-recursive) straight into the shadow tables of SQLite's rtree module.
 See docs/benchmarks/io.jsonl (tests/benchmarks/bench_io.py) for the measured figures.
 
 The file is a plain GeoPackage 1.2 as GDAL 3.6 writes it (same metadata tables, the same rtree
@@ -18,6 +20,14 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
+
+try:
+    # The native bulk writer (native/gpkg/gpkg_bulk.cpp, staged next to this file): the same
+    # tables ~3x faster.  When it is missing (not built, or built for another Python) the
+    # pure-Python writer below, the reference implementation, writes them instead.
+    from . import _gpkg
+except ImportError:
+    _gpkg = None
 
 __all__ = ["Srs", "Layer", "write_layers"]
 
@@ -236,16 +246,17 @@ def rtree_boxes32(boxes):
 
 def str_order(boxes, cap):
     """Sort-tile-recursive order: vertical slices of ~sqrt(P) nodes by x-centre, each slice by
-    y-centre (one argsort of slice + y in [0, 1); the order only affects query speed)."""
+    y-centre (one argsort of slice + y in [0, 1); the order only affects query speed).  Stable
+    sorts (ties by position: float32 centres tie often) give the order of native/gpkg exactly."""
     n = len(boxes)
     per_slice = cap * math.ceil(math.sqrt(-(-n // cap)))
     cx = boxes[:, 0].astype(np.float64) + boxes[:, 1]
     cy = boxes[:, 2].astype(np.float64) + boxes[:, 3]
     key = np.empty(n, np.float64)
-    key[np.argsort(cx)] = np.arange(n) // per_slice
+    key[np.argsort(cx, kind="stable")] = np.arange(n) // per_slice
     span = cy.max() - cy.min()
     key += (cy - cy.min()) / (span * 1.000001) if span > 0 else 0.0
-    return np.argsort(key)
+    return np.argsort(key, kind="stable")
 
 
 def _write_nodes(con, rtree, numbers, entries, boxes, cap, node_size, depth=None):
@@ -324,9 +335,16 @@ def _rtree_insert(con, rtree, boxes, progress=None):
 # Layers
 
 
+# Native field kinds (the FieldKind enum of native/gpkg/gpkg_bulk.cpp): how the buffer is read.
+_INT64, _INT32, _FLOAT64, _INT8 = 0, 1, 2, 3
+
+
 def _field_columns(layer, m):
-    """[(name, declared SQL type, values)] with the caller's mistakes reported.  Values stay
-    numpy arrays (converted to Python objects chunk by chunk, which keeps the peak memory low)."""
+    """[(name, declared SQL type, values, native kind)] with the caller's mistakes reported.
+    Values stay numpy arrays (the Python writer converts them chunk by chunk, the native one reads
+    the buffers): int64 (INTEGER: OGR Integer64), int32 (MEDIUMINT: OGR Integer, as GDAL declares
+    32-bit fields), int8 (BOOLEAN 0/1), float64 (REAL, NaN -> NULL) or objects (TEXT: kind None,
+    written by the Python writer only)."""
     out, seen = [], {"fid", "geom"}
     for name, values in layer.fields.items():
         if not isinstance(name, str) or not name or name.lower() in seen:
@@ -338,16 +356,19 @@ def _field_columns(layer, m):
             raise ValueError(f"layer {layer.name!r}: field {name!r} has shape {values.shape}, "
                              f"expected ({m},): one value per feature")
         if values.dtype.kind == "b":
-            out.append((name, "BOOLEAN", values.astype(np.int8)))  # stored 0/1; OGR: boolean
+            out.append((name, "BOOLEAN", values.astype(np.int8), _INT8))  # 0/1; OGR: boolean
         elif values.dtype.kind in "iu":
             if values.dtype.kind == "u" and m and values.max() > np.iinfo(np.int64).max:
                 raise ValueError(f"layer {layer.name!r}: field {name!r} exceeds 64-bit integers")
-            out.append((name, "INTEGER", values))
+            if values.dtype.itemsize < 4 or values.dtype == np.int32:
+                out.append((name, "MEDIUMINT", np.ascontiguousarray(values, np.int32), _INT32))
+            else:
+                out.append((name, "INTEGER", np.ascontiguousarray(values, np.int64), _INT64))
         elif values.dtype.kind == "f":
-            out.append((name, "REAL", values.astype(np.float64, copy=False)))  # NaN -> NULL
+            out.append((name, "REAL", np.ascontiguousarray(values, np.float64), _FLOAT64))
         elif values.dtype.kind in "UO":
             out.append((name, "TEXT", np.array([None if v is None else str(v)
-                                                for v in values.tolist()], dtype=object)))
+                                                for v in values.tolist()], dtype=object), None))
         else:
             raise ValueError(f"layer {layer.name!r}: field {name!r} has unsupported dtype "
                              f"{values.dtype}")
@@ -460,49 +481,107 @@ def _drop_table(con, name):
             con.execute(f"DELETE FROM {table} WHERE lower(table_name) = lower(?)", (old,))
 
 
-def _write_layer(con, layer, kind, xyz, conn, fields, srs_id, progress):
-    name, m = layer.name, len(conn)
-    table = _q(name)
-    columns = "".join(f", {_q(f)} {t}" for f, t, _ in fields)
-    con.execute(f'CREATE TABLE {table} ("fid" INTEGER PRIMARY KEY AUTOINCREMENT NOT NULL, '
+def _create_layer_tables(con, layer, kind, fields):
+    """The empty feature table and its empty rtree (the rtree module creates the root node)."""
+    columns = "".join(f", {_q(f)} {t}" for f, t, _, _ in fields)
+    con.execute(f'CREATE TABLE {_q(layer.name)} ("fid" INTEGER PRIMARY KEY AUTOINCREMENT NOT NULL, '
                 f'"geom" {kind.type_name}{columns})')
-    dtype, consts = _blob_dtype(kind), _blob_constants(kind, srs_id)
-    boxes = np.empty((m, 4), np.float64)
-    for lo in range(0, m, CHUNK):
-        hi = min(lo + CHUNK, m)
-        blobs, boxes[lo:hi] = _blobs(kind, dtype, consts, xyz, conn[lo:hi])
-        _insert_rows(con, table, [range(lo + 1, hi + 1), blobs,
-                                  *(values[lo:hi].tolist() for _, _, values in fields)])
-        progress.step(hi - lo)
+    con.execute(f"CREATE VIRTUAL TABLE {_q(_rtree_name(layer.name))} USING rtree(id, minx, maxx, "
+                "miny, maxy)")
 
-    rtree = f"rtree_{name}_geom"
-    con.execute(f"CREATE VIRTUAL TABLE {_q(rtree)} USING rtree(id, minx, maxx, miny, maxy)")
-    if m:
-        try:
-            rtree_bulk_load(con, rtree, boxes, progress)
-        except sqlite3.OperationalError as error:  # defensive mode: shadow tables read-only
-            if "may not be modified" not in str(error):
-                raise
-            _rtree_insert(con, rtree, boxes, progress)
 
-    extent = (boxes[:, 0].min(), boxes[:, 2].min(), boxes[:, 1].max(), boxes[:, 3].max()) if m \
-        else (None, None, None, None)
+def _rtree_name(name):
+    return f"rtree_{name}_geom"
+
+
+def _rtree_tables(name):
+    """The feature table and the shadow tables of its rtree: what the add-table route copies."""
+    rtree = _rtree_name(name)
+    return [name, rtree + "_node", rtree + "_parent", rtree + "_rowid"]
+
+
+def _open_scratch(path):
+    """A connection to the private temporary file: no journal, no fsync (a failure deletes it)."""
+    con = sqlite3.connect(path, isolation_level=None, timeout=30)
+    con.execute("PRAGMA journal_mode = OFF")
+    con.execute("PRAGMA synchronous = OFF")
+    con.execute("PRAGMA cache_size = -65536")  # 64 MiB page cache: more buys nothing here
+    con.execute("PRAGMA temp_store = MEMORY")
+    return con
+
+
+def _fill_python(path, layer, kind, xyz, conn, fields, srs_id, progress):
+    """Rows and rtree of one layer with sqlite3 + numpy (the reference implementation and the
+    fallback when the native module is missing).  Returns the extent (minx, miny, maxx, maxy)."""
+    m = len(conn)
+    table = _q(layer.name)
+    con = _open_scratch(path)
+    try:
+        con.execute("BEGIN IMMEDIATE")
+        dtype, consts = _blob_dtype(kind), _blob_constants(kind, srs_id)
+        boxes = np.empty((m, 4), np.float64)
+        for lo in range(0, m, CHUNK):
+            hi = min(lo + CHUNK, m)
+            blobs, boxes[lo:hi] = _blobs(kind, dtype, consts, xyz, conn[lo:hi])
+            _insert_rows(con, table, [range(lo + 1, hi + 1), blobs,
+                                      *(values[lo:hi].tolist() for _, _, values, _ in fields)])
+            progress.step(hi - lo)
+        rtree = _rtree_name(layer.name)
+        if m:
+            try:
+                rtree_bulk_load(con, rtree, boxes, progress)
+            except sqlite3.OperationalError as error:  # defensive mode: shadow tables read-only
+                if "may not be modified" not in str(error):
+                    raise
+                _rtree_insert(con, rtree, boxes, progress)
+        con.execute("COMMIT")
+    finally:
+        con.close()
+    if not m:
+        return None
+    return (boxes[:, 0].min(), boxes[:, 2].min(), boxes[:, 1].max(), boxes[:, 3].max())
+
+
+def _fill_native(path, layer, kind, xyz, conn, fields, srs_id, progress):
+    """The same rows and rtree written by native/gpkg (GIL released, buffers bound directly)."""
+    return _gpkg.write_table(path, _q(layer.name), _rtree_name(layer.name), kind.wkb_type,
+                             int(srs_id), xyz, conn, [(k, v) for _, _, v, k in fields], CHUNK,
+                             progress.step)
+
+
+def _fill(path, layer, kind, xyz, conn, fields, srs_id, progress):
+    # The native writer takes numeric fields only; a layer with a TEXT field goes the Python way.
+    if _gpkg is not None and all(k is not None for _, _, _, k in fields):
+        return _fill_native(path, layer, kind, xyz, conn, fields, srs_id, progress)
+    return _fill_python(path, layer, kind, xyz, conn, fields, srs_id, progress)
+
+
+def _finish_layer(con, layer, kind, srs_id, m, extent, schema=""):
+    """Metadata rows and triggers of a filled layer (`schema`: "main." while a file is attached)."""
+    name = layer.name
+    table = _q(name)
+    rtree = _rtree_name(name)
     identifier_taken = con.execute("SELECT 1 FROM gpkg_contents WHERE identifier = ?",
                                    (name,)).fetchone()
     con.execute("INSERT INTO gpkg_contents (table_name, data_type, identifier, description, "
                 "last_change, min_x, min_y, max_x, max_y, srs_id) VALUES (?, 'features', ?, '', "
                 "strftime('%Y-%m-%dT%H:%M:%fZ', 'now'), ?, ?, ?, ?, ?)",
-                (name, None if identifier_taken else name, *map(_float_or_none, extent), srs_id))
+                (name, None if identifier_taken else name,
+                 *map(_float_or_none, extent or (None,) * 4), srs_id))
     con.execute("INSERT INTO gpkg_geometry_columns VALUES (?, 'geom', ?, ?, 1, 0)",
                 (name, kind.type_name, srs_id))
     con.execute("INSERT INTO gpkg_extensions VALUES (?, 'geom', 'gpkg_rtree_index', ?, "
                 "'write-only')", (name, RTREE_EXTENSION))
+    # A schema-qualified trigger name puts the trigger (and the tables its body names) in that
+    # database, whatever else is attached.
     for trigger in _RTREE_TRIGGERS:
-        con.execute(trigger.format(t=table, r=_q(rtree), n=rtree.replace('"', '""')))
+        con.execute(trigger.format(t=table, r=_q(rtree), n=rtree.replace('"', '""'))
+                    .replace('CREATE TRIGGER "', f'CREATE TRIGGER {schema}"', 1))
     if _exists(con, "gpkg_ogr_contents"):
         con.execute("INSERT INTO gpkg_ogr_contents VALUES (?, ?)", (name, m))
         for trigger in _COUNT_TRIGGERS:
-            con.execute(trigger.format(t=table, s=_s(name), b=name.replace('"', '""')))
+            con.execute(trigger.format(t=table, s=_s(name), b=name.replace('"', '""'))
+                        .replace('CREATE TRIGGER "', f'CREATE TRIGGER {schema}"', 1))
 
 
 def _float_or_none(v):
@@ -514,47 +593,69 @@ def _is_geopackage(con):
             or _exists(con, "gpkg_contents")) and _exists(con, "gpkg_spatial_ref_sys")
 
 
+def _temp_path(path):
+    """A new empty private file next to path (same filesystem: os.replace is a rename)."""
+    folder, base = os.path.split(os.path.abspath(path))
+    temp = os.path.join(folder, f".{base}.{os.getpid()}.{time.monotonic_ns()}.tmp")
+    os.close(os.open(temp, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o666))
+    return temp
+
+
+def _sync(path, progress, units):
+    """fsync (synchronous=OFF skipped every one), reporting progress: `units` steps in all."""
+    if _gpkg is not None:
+        pieces = max(1, -(-os.path.getsize(path) // _SYNC_PIECE))
+        _gpkg.sync_file(path, _SYNC_PIECE, lambda one: progress.step(units / pieces))
+    else:
+        fd = os.open(path, os.O_RDONLY)
+        try:
+            os.fsync(fd)
+        finally:
+            os.close(fd)
+        progress.step(units)
+
+
+_SYNC_PIECE = 64 << 20  # bytes flushed between two progress reports during the final fsync
+_ATTACHED = "_optimal_tin_scratch"  # schema name of the temporary file on the add-table route
+
+
 def write_layers(path, layers, srs=None, replace_file=False, progress=None, is_canceled=None):
     """Write layers into the GeoPackage at path, all or nothing.
 
     replace_file=True: an existing file is replaced (like QGIS for a plain 'x.gpkg' output);
     otherwise layers are added to an existing file and a table of the same name is replaced
-    (like QGIS's ogr:dbname=... table=... form). One transaction; on any exception or cancel
-    (is_canceled() -> True raises CanceledError) nothing is left behind: the file is removed if
-    this call created it, otherwise the transaction is rolled back and the previous tables
-    survive. progress(fraction 0..1) is called at most every ~50 ms.
+    (like QGIS's ogr:dbname=... table=... form). On any exception or cancel (is_canceled() ->
+    True raises CanceledError) nothing is left behind: the file is removed if this call created
+    it, otherwise the previous tables survive. progress(fraction 0..1) is called at most every
+    ~50 ms.
+
+    How: the rows and rtrees are always written into a private temporary GeoPackage next to the
+    target, without journal or fsync (native/gpkg when the module is built, else sqlite3 +
+    numpy).  A new or replaced file is that temporary file, finished (metadata, triggers, journal
+    mode DELETE, fsync) and renamed over path.  Tables for an existing file are copied into it
+    in ONE transaction of that file (ATTACH; INSERT INTO main.t SELECT * FROM scratch.t for the
+    feature table and the three rtree shadow tables, which SQLite copies page-efficiently and
+    which give the same, valid rtree), then the temporary file is deleted.
     """
     path = os.fspath(path)
     checked = [_check_layer(layer) for layer in layers]
     names = [layer.name.lower() for layer in layers]
     if len(set(names)) != len(names):
         raise ValueError(f"two layers share a table name: {[layer.name for layer in layers]}")
-    total = sum(2 * len(conn) for _, _, conn, _ in checked)
-    steps = _Progress(progress, is_canceled, total)
+    rows = sum(len(conn) for _, _, conn, _ in checked)
+    final = max(rows // 2, 1)  # progress units of the last phase (fsync, or copy into the file)
+    steps = _Progress(progress, is_canceled, 2 * rows + final)
     steps.step(0)
 
     new_file = replace_file or not os.path.exists(path)
-    if new_file:
-        # A new file is written under a temporary name in the same folder and renamed at the end:
-        # the target never holds a half-written file and a replaced file survives a failure.
-        folder, base = os.path.split(os.path.abspath(path))
-        target = os.path.join(folder, f".{base}.{os.getpid()}.{time.monotonic_ns()}.tmp")
-        os.close(os.open(target, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o666))
-        if os.path.isfile(path):  # a replaced file keeps its permissions
-            os.chmod(target, os.stat(path).st_mode & 0o7777)
-    else:
-        target = path
+    target = None  # the existing GeoPackage (add-table route), kept in a write transaction
+    temp = None
     con = None
     try:
-        con = sqlite3.connect(target, isolation_level=None, timeout=30)
-        if new_file:
-            # Nothing to roll back to: a failed write deletes the file, so no journal is needed.
-            con.execute("PRAGMA journal_mode = OFF")
-            con.execute("PRAGMA synchronous = OFF")
-            con.execute("PRAGMA locking_mode = EXCLUSIVE")
-        else:
+        if not new_file:
+            target = sqlite3.connect(path, isolation_level=None, timeout=30)
             try:
-                is_gpkg = _is_geopackage(con)
+                is_gpkg = _is_geopackage(target)
             except sqlite3.DatabaseError:  # not an SQLite file at all
                 is_gpkg = False
             if not is_gpkg:
@@ -562,41 +663,80 @@ def write_layers(path, layers, srs=None, replace_file=False, progress=None, is_c
                                  "or let the output replace it")
             # The file's own journal (rollback journal, or WAL if QGIS holds it in WAL) and
             # synchronous setting stay: the old tables must survive a failure or a crash.
-        con.execute("PRAGMA cache_size = -65536")  # 64 MiB page cache: more buys nothing here
-        con.execute("PRAGMA temp_store = MEMORY")
-        con.execute("BEGIN IMMEDIATE")
+            target.execute("PRAGMA cache_size = -65536")
+            target.execute("PRAGMA temp_store = MEMORY")
+            page_size = target.execute("PRAGMA page_size").fetchone()[0]
+            # The write lock is taken now, so that the srs_id in the blobs stays right.
+            target.execute("BEGIN IMMEDIATE")
+            srs_id = _srs_id(target, srs)
+            for layer, (kind, _, _, fields) in zip(layers, checked):
+                _drop_table(target, layer.name)
+                _create_layer_tables(target, layer, kind, fields)
+
+        # A new file is written under a temporary name in the same folder and renamed at the end:
+        # the target never holds a half-written file and a replaced file survives a failure.
+        temp = _temp_path(path)
+        if new_file and os.path.isfile(path):  # a replaced file keeps its permissions
+            os.chmod(temp, os.stat(path).st_mode & 0o7777)
+        con = _open_scratch(temp)
+        if not new_file:
+            con.execute(f"PRAGMA page_size = {int(page_size)}")  # the same rtree node size
+        con.execute("BEGIN")
         if new_file:
             _create_base(con)
-        srs_id = _srs_id(con, srs)
-        for layer, (kind, xyz, conn, fields) in zip(layers, checked):
-            _drop_table(con, layer.name)
-            _write_layer(con, layer, kind, xyz, conn, fields, srs_id, steps)
-        steps.step(0)
+            srs_id = _srs_id(con, srs)
+        for layer, (kind, _, _, fields) in zip(layers, checked):
+            _create_layer_tables(con, layer, kind, fields)
         con.execute("COMMIT")
-        if new_file:
-            con.execute("PRAGMA locking_mode = NORMAL")
-            con.execute("PRAGMA journal_mode = DELETE")  # leave a normal rollback-journal file
         con.close()
         con = None
+
+        extents = [_fill(temp, layer, kind, xyz, conn, fields, srs_id, steps)
+                   for layer, (kind, xyz, conn, fields) in zip(layers, checked)]
+        steps.step(0)
+
         if new_file:
-            fd = os.open(target, os.O_RDONLY)  # synchronous=OFF skipped this fsync
-            try:
-                os.fsync(fd)
-            finally:
-                os.close(fd)
-            os.replace(target, path)
+            con = _open_scratch(temp)  # synchronous=OFF: the fsync below reports progress
+            con.execute("BEGIN IMMEDIATE")
+            for layer, (kind, _, conn, _), extent in zip(layers, checked, extents):
+                _finish_layer(con, layer, kind, srs_id, len(conn), extent)
+            con.execute("COMMIT")
+            con.execute("PRAGMA journal_mode = DELETE")  # leave a normal rollback-journal file
+            con.close()
+            con = None
+            _sync(temp, steps, final)
+            os.replace(temp, path)
+            temp = None
+        else:
+            target.execute("ATTACH DATABASE ? AS " + _ATTACHED, (temp,))
+            for layer, (kind, _, conn, _), extent in zip(layers, checked, extents):
+                tables = _rtree_tables(layer.name)
+                target.execute(f"DELETE FROM main.{_q(tables[1])}")  # the empty root node
+                for table in tables:
+                    target.execute(f"INSERT INTO main.{_q(table)} SELECT * FROM "
+                                   f"{_ATTACHED}.{_q(table)}")
+                    steps.step(0)
+                steps.step(final * len(conn) / rows if rows else final)
+                _finish_layer(target, layer, kind, srs_id, len(conn), extent, schema="main.")
+            target.execute("COMMIT")
+            target.execute("DETACH DATABASE " + _ATTACHED)
+            target.close()
+            target = None
     except BaseException:
-        if con is not None:
-            if con.in_transaction:
+        for connection in (con, target):
+            if connection is None:
+                continue
+            if connection.in_transaction:
                 try:
-                    con.execute("ROLLBACK")
+                    connection.execute("ROLLBACK")
                 except sqlite3.Error:
                     pass
-            con.close()
-        if new_file:
-            for leftover in (target, target + "-journal"):
+            connection.close()
+        raise
+    finally:
+        if temp is not None:
+            for leftover in (temp, temp + "-journal"):
                 if os.path.exists(leftover):
                     os.remove(leftover)
-        raise
     if progress is not None:
         progress(1.0)

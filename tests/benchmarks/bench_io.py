@@ -1,13 +1,19 @@
 """I/O benchmark: our GeoPackage writer and point reader against OGR's feature loops.
 
     /usr/bin/python3 tests/benchmarks/bench_io.py [--sizes 200000,2000000] [--points 1000000]
+        [--tin-points 1000000] [--no-ogr-write] [--no-rtree-routes]
 
-Writes 2e5 and 2e6 PolygonZ triangles (scipy Delaunay of uniform points at UTM-like
-coordinates, 3 fields) with
-  ours        write_layers: total, table only (index step skipped), index only (rtree_bulk_load)
-  ogr         feature loop in one transaction, SPATIAL_INDEX=NO and =YES (GDAL's deferred rtree)
-  rtree (a-d) the ways of filling the rtree that were considered for the writer
-and reads 1e6 PointZ with read_points (Arrow) vs an OGR feature loop.
+Needs the native module built (make build): build/native/_gpkg*.so.  Writes 2e5 and 2e6
+PolygonZ triangles (scipy Delaunay of uniform points at UTM-like coordinates, 3 fields) with
+  ours (native)  write_layers with native/gpkg (the default when the module is built): new file,
+                 and the add-table route (tables copied into an existing GeoPackage)
+  ours (python)  write_layers with the pure-Python writer (the fallback): total, table only
+                 (index step skipped), index only (rtree_bulk_load)
+  ogr            feature loop in one transaction, SPATIAL_INDEX=NO and =YES (GDAL's deferred rtree)
+  rtree (a-d)    the ways of filling the rtree that were considered for the writer
+then the three layers of a 1e6-point TIN in one file (triangles, edges, vertices with the
+fields the delaunaytin algorithm writes; native vs python), and reads 1e6 PointZ with
+read_points (Arrow) vs an OGR feature loop.
 
 Every measurement runs in its own fresh process (so peak RSS means something: VmHWM is reset
 after the inputs are loaded, so it is the resident inputs plus what the step itself needs).
@@ -37,13 +43,17 @@ PKG = "_otin_io_bench"
 
 
 def load_io():
-    """plugin/io modules under a private package name (see tests/test_gpkg_io.py for why)."""
+    """plugin/io modules under a private package name (see tests/test_gpkg_io.py for why), with
+    the native writer from build/native."""
     for name, folder in ((PKG, "plugin"), (f"{PKG}.core", "plugin/core"),
                          (f"{PKG}.io", "plugin/io")):
         if name not in sys.modules:
             module = types.ModuleType(name)
             module.__path__ = [str(REPO / folder)]
             sys.modules[name] = module
+    native = str(REPO / "build" / "native")
+    if native not in sys.modules[f"{PKG}.io"].__path__:
+        sys.modules[f"{PKG}.io"].__path__.append(native)
     return (importlib.import_module(f"{PKG}.io.gpkg_write"),
             importlib.import_module(f"{PKG}.io.ogr_read"))
 
@@ -65,6 +75,41 @@ def make_mesh(n_triangles, folder):
     np.savez(path, xyz=xyz, tri=tri, area=rng.random(m) * 100.0, slope=rng.random(m) * 45.0,
              order=rng.integers(0, 5, m).astype(np.int32))
     return path
+
+
+def make_tin(n_points, folder):
+    """The arrays delaunaytin writes for n_points (scipy Delaunay of uniform points)."""
+    from scipy.spatial import Delaunay
+    path = folder / f"tin_{n_points}.npz"
+    rng = np.random.default_rng(n_points + 1)
+    local = rng.random((n_points, 2)) * np.sqrt(n_points) * 10.0
+    tri = Delaunay(local).simplices.astype(np.int32)
+    xyz = np.column_stack([local[:, 0] + 512345.678901, local[:, 1] + 6123456.789012,
+                           rng.random(n_points) * 50.0])
+    e = np.sort(np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]]), axis=1)
+    key = np.unique(e[:, 0].astype(np.int64) * n_points + e[:, 1])  # sorted unique edges
+    edges = np.column_stack([key // n_points, key % n_points]).astype(np.int32)
+    m, k = len(tri), len(edges)
+    np.savez(path, xyz=xyz, tri=tri, edges=edges, ids=np.arange(1, n_points + 1),
+             order=rng.integers(0, 9, m).astype(np.int32), area=rng.random(m) * 100,
+             slope=rng.random(m) * 45, aspect=rng.random(m) * 360, angle=rng.random(m) * 60,
+             length=rng.random(k) * 20, degree=rng.integers(3, 9, n_points).astype(np.int32))
+    return path
+
+
+def tin_layers(gw, tin):
+    xyz, t, e, ids = tin["xyz"], tin["tri"], tin["edges"], tin["ids"]
+    n = len(xyz)
+    return [
+        gw.Layer("triangles", "POLYGON Z", xyz, t, {
+            "v0": ids[t[:, 0]], "v1": ids[t[:, 1]], "v2": ids[t[:, 2]], "order": tin["order"],
+            "area": tin["area"], "slope_deg": tin["slope"], "aspect_deg": tin["aspect"],
+            "min_angle_deg": tin["angle"]}),
+        gw.Layer("edges", "LINESTRING Z", xyz, e, {
+            "v0": ids[e[:, 0]], "v1": ids[e[:, 1]], "length": tin["length"]}),
+        gw.Layer("vertices", "POINT Z", xyz, np.arange(n, dtype=np.int64), {
+            "fid_in": ids, "z": xyz[:, 2], "degree": tin["degree"],
+            "on_hull": np.zeros(n, np.int32), "local_min": np.zeros(n, np.int32)})]
 
 
 def make_points(n, folder, gw):
@@ -167,23 +212,51 @@ def worker(task):
             "area": mesh["area"], "slope": mesh["slope"], "order": mesh["order"]})
         srs = gw.Srs("EPSG", 32631, _utm_wkt(), "WGS 84 / UTM zone 31N")
         tool = task["tool"]
-        if tool == "ours: index only (rtree_bulk_load)":
+        if tool.startswith("ours (python)"):
+            gw._gpkg = None
+        elif tool.startswith("ours (native)") and gw._gpkg is None:
+            raise RuntimeError("build the native module first: make build")
+        if tool == "ours (python): index only (rtree_bulk_load)":
             boxes = boxes_of(xyz, tri)
             con = fresh_rtree_db(out)
+        if tool == "ours (native): add table to an existing file":
+            gw.write_layers(out, [gw.Layer("other", "POINT Z", xyz, np.arange(10), {})], srs,
+                            replace_file=True)
         reset_peak_rss()
         t0, c0 = time.perf_counter(), cpu_seconds()
-        if tool == "ours: table + index":
+        if tool in ("ours (native): table + index", "ours (python): table + index"):
             gw.write_layers(out, [layer], srs, replace_file=True)
-        elif tool == "ours: table only (index step skipped)":
+        elif tool == "ours (native): add table to an existing file":
+            gw.write_layers(out, [layer], srs, replace_file=False)
+        elif tool == "ours (python): table only (index step skipped)":
             gw.rtree_bulk_load = lambda *args, **kwargs: None
             gw.write_layers(out, [layer], srs, replace_file=True)
-        elif tool == "ours: index only (rtree_bulk_load)":
+        elif tool == "ours (python): index only (rtree_bulk_load)":
             gw.rtree_bulk_load(con, "r", boxes)
             con.execute("COMMIT")
         elif tool.startswith("ogr: feature loop"):
             ogr_write(mesh, out, spatial_index="SPATIAL_INDEX=YES" in tool)
         t1, c1 = time.perf_counter(), cpu_seconds()
         check = verify_write(tool, out, len(tri))
+    elif task["kind"] == "write3":
+        tin = dict(np.load(task["input"]))
+        layers = tin_layers(gw, tin)
+        srs = gw.Srs("EPSG", 32631, _utm_wkt(), "WGS 84 / UTM zone 31N")
+        if task["tool"].startswith("ours (python)"):
+            gw._gpkg = None
+        elif gw._gpkg is None:
+            raise RuntimeError("build the native module first: make build")
+        reset_peak_rss()
+        t0, c0 = time.perf_counter(), cpu_seconds()
+        gw.write_layers(out, layers, srs, replace_file=False)  # as delaunaytin: a new file
+        t1, c1 = time.perf_counter(), cpu_seconds()
+        con = sqlite3.connect(out)
+        check = ", ".join(
+            f"{layer.name} {con.execute(f'SELECT count(*) FROM {layer.name}').fetchone()[0]} "
+            f"rtree {con.execute(f'SELECT rtreecheck(?)', (f'rtree_{layer.name}_geom',)).fetchone()[0]}"
+            for layer in layers)
+        check += f", {os.path.getsize(out) / 2**20:.0f} MiB"
+        con.close()
     elif task["kind"] == "rtree":
         mesh = dict(np.load(task["input"]))
         boxes = boxes_of(mesh["xyz"], mesh["tri"])
@@ -270,7 +343,11 @@ def main():
     parser.add_argument("--sizes", default="200000,2000000", help="triangle counts")
     parser.add_argument("--points", type=int, default=1000000, help="points to read")
     parser.add_argument("--worker", help=argparse.SUPPRESS)
+    parser.add_argument("--tin-points", type=int, default=1000000,
+                        help="points of the three-layer TIN file (0: skip)")
     parser.add_argument("--no-ogr-write", action="store_true", help="skip the slow OGR writers")
+    parser.add_argument("--no-rtree-routes", action="store_true",
+                        help="skip the rtree (a)-(d) comparison")
     parser.add_argument("--jsonl", default=str(REPO / "docs" / "benchmarks" / "io.jsonl"))
     args = parser.parse_args()
     if args.worker:
@@ -288,21 +365,37 @@ def main():
             m = len(np.load(mesh_path)["tri"])
             print(f"mesh of {m} triangles: {time.perf_counter() - t:.1f} s", flush=True)
             dataset = f"PolygonZ Delaunay, uniform points at UTM coordinates, 3 fields"
-            write_tools = ["ours: table + index", "ours: table only (index step skipped)",
-                           "ours: index only (rtree_bulk_load)"]
+            write_tools = ["ours (native): table + index",
+                           "ours (native): add table to an existing file",
+                           "ours (python): table + index",
+                           "ours (python): table only (index step skipped)",
+                           "ours (python): index only (rtree_bulk_load)"]
             if not args.no_ogr_write:
                 write_tools += ["ogr: feature loop, SPATIAL_INDEX=NO",
                                 "ogr: feature loop, SPATIAL_INDEX=YES"]
             for tool in write_tools:
                 plan.append(({"kind": "write", "tool": tool, "input": str(mesh_path),
                               "out": str(folder / "out.gpkg")}, m, dataset, "write"))
-            for tool in ("rtree (a) INSERT INTO rtree SELECT from a bbox table",
-                         "rtree (b) executemany, fid order",
-                         "rtree (c) executemany, STR order",
-                         "rtree (d) STR bulk load into shadow tables"):
+            for tool in () if args.no_rtree_routes else (
+                    "rtree (a) INSERT INTO rtree SELECT from a bbox table",
+                    "rtree (b) executemany, fid order",
+                    "rtree (c) executemany, STR order",
+                    "rtree (d) STR bulk load into shadow tables"):
                 plan.append(({"kind": "rtree", "tool": tool, "input": str(mesh_path),
                               "out": str(folder / "rtree.sqlite")}, m,
                              "bboxes of the triangles, rtree fill only", "rtree"))
+        if args.tin_points:
+            t = time.perf_counter()
+            tin_path = make_tin(args.tin_points, folder)
+            tin = np.load(tin_path)
+            m = len(tin["tri"]) + len(tin["edges"]) + args.tin_points
+            print(f"TIN of {args.tin_points} points ({m} features): "
+                  f"{time.perf_counter() - t:.1f} s", flush=True)
+            for tool in ("ours (native): 3 layers, one file", "ours (python): 3 layers, one file"):
+                plan.append(({"kind": "write3", "tool": tool, "input": str(tin_path),
+                              "out": str(folder / "tin.gpkg")}, m,
+                             f"triangles + edges + vertices of a {args.tin_points}-point TIN "
+                             "with the delaunaytin fields", "write3"))
         if args.points:
             points_path = make_points(args.points, folder, gw)
             for tool in ("ours: read_points (Arrow)", "ogr: feature loop"):
@@ -321,7 +414,8 @@ def main():
 
     reference = {}
     for row in results:
-        if row["tool"] in ("ours: table + index", "ours: read_points (Arrow)",
+        if row["tool"] in ("ours (native): table + index", "ours (native): 3 layers, one file",
+                           "ours: read_points (Arrow)",
                            "rtree (d) STR bulk load into shadow tables"):
             reference[(row["group"], row["n"])] = row["wall_s"]
     when = datetime.datetime.now().isoformat(timespec="seconds")
