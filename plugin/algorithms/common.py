@@ -1,6 +1,7 @@
 """What every Optimal TIN algorithm shares: parameters, input reading, outputs, writing.
 
-An algorithm that makes a TIN from points is "parameters + one façade call + common writing":
+An algorithm that makes a TIN from points is "parameters + one façade call + common writing";
+an optimizer would look like this (``core.order_k`` stands for its façade entry point):
 
     class OrderKTinAlgorithm(PointTinAlgorithm):
         ALGORITHM_ID, DISPLAY_NAME, HELP = "orderktin", "Order-k TIN", "..."
