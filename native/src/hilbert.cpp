@@ -7,19 +7,50 @@
 
 namespace optimaltin {
 
-std::uint32_t hilbert_index(std::uint32_t x, std::uint32_t y, int order) {
-  std::uint32_t d = 0;
-  for (std::uint32_t s = 1u << (order - 1); s > 0; s >>= 1) {
-    std::uint32_t rx = (x & s) ? 1 : 0;
-    std::uint32_t ry = (y & s) ? 1 : 0;
-    d += s * s * ((3 * rx) ^ ry);
-    if (ry == 0) {  // rotate the quadrant so the curve stays continuous
-      if (rx == 1) {
-        x = s - 1 - (x & (s - 1));
-        y = s - 1 - (y & (s - 1));
+namespace {
+
+// The frame of the remaining (lower) bits is one of four: swapped or not, reflected or not (the
+// two commute). Each level reads a quadrant in the current frame, emits its digit and updates
+// the frame. state = swapped | reflected << 1.
+std::uint32_t hilbert_levels(std::uint32_t x, std::uint32_t y, int levels, std::uint32_t& state) {
+  std::uint32_t d = 0, swapped = state & 1u, reflected = state >> 1;
+  for (int i = levels - 1; i >= 0; --i) {
+    std::uint32_t bx = (((swapped ? y : x) >> i) & 1u) ^ reflected;
+    std::uint32_t by = (((swapped ? x : y) >> i) & 1u) ^ reflected;
+    d = (d << 2) | ((3u * bx) ^ by);
+    std::uint32_t turn = by ^ 1u;  // the lower quadrants rotate
+    reflected ^= turn & bx;
+    swapped ^= turn;
+  }
+  state = swapped | reflected << 1;
+  return d;
+}
+
+// Four levels at a time: for each frame and each 4-bit x, 4-bit y, the 8 digit bits and the frame
+// that follows.
+struct NibbleTable {
+  std::uint8_t digits[4][256], next[4][256];
+  NibbleTable() {
+    for (std::uint32_t s = 0; s < 4; ++s)
+      for (std::uint32_t xy = 0; xy < 256; ++xy) {
+        std::uint32_t state = s;
+        digits[s][xy] = static_cast<std::uint8_t>(hilbert_levels(xy >> 4, xy & 15u, 4, state));
+        next[s][xy] = static_cast<std::uint8_t>(state);
       }
-      std::swap(x, y);
-    }
+  }
+};
+const NibbleTable kNibbles;
+
+}  // namespace
+
+std::uint32_t hilbert_index(std::uint32_t x, std::uint32_t y, int order) {
+  std::uint32_t state = 0;
+  if (order % 4 != 0) return hilbert_levels(x, y, order, state);
+  std::uint32_t d = 0;
+  for (int i = order - 4; i >= 0; i -= 4) {
+    std::uint32_t xy = ((x >> i) & 15u) << 4 | ((y >> i) & 15u);
+    d = (d << 8) | kNibbles.digits[state][xy];
+    state = kNibbles.next[state][xy];
   }
   return d;
 }
@@ -34,10 +65,9 @@ std::vector<std::int32_t> hilbert_order(const Point* points, std::size_t n, Prog
     ymin = std::min(ymin, points[i].y);
     ymax = std::max(ymax, points[i].y);
   }
-  // About four points per cell is enough resolution for locality; fewer levels, faster keys.
-  int levels = 4;
-  while (levels < 16 && (std::size_t(1) << (2 * levels)) < n / 4) ++levels;
-  const double cells = static_cast<double>((1u << levels) - 1);
+  // Full resolution: clustered data puts thousands of points in one cell of a coarser grid.
+  const int levels = 16;
+  const double cells = 65535.0;
   const double extent = std::max(xmax - xmin, ymax - ymin);
   const double scale = extent > 0 ? cells / extent : 0.0;
   // key (32 bits) | index (32 bits); the order is only a heuristic, so rounding is harmless.

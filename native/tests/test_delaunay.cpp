@@ -62,6 +62,50 @@ TEST(Predicates, PerturbedIncircleBreaksCocircularTies) {
   EXPECT_EQ(s1, -s2);  // exactly one of the two diagonals is Delaunay
 }
 
+TEST(Hilbert, ConsecutiveIndicesAreNeighbouringCells) {
+  for (int order : {1, 2, 5, 8}) {
+    std::uint32_t side = 1u << order;
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> cell(side * side, {side, side});
+    for (std::uint32_t x = 0; x < side; ++x)
+      for (std::uint32_t y = 0; y < side; ++y) {
+        std::uint32_t d = hilbert_index(x, y, order);
+        ASSERT_LT(d, side * side);
+        ASSERT_EQ(cell[d].first, side);  // a bijection
+        cell[d] = {x, y};
+      }
+    for (std::size_t d = 1; d < cell.size(); ++d) {
+      int dx = std::abs(int(cell[d].first) - int(cell[d - 1].first));
+      int dy = std::abs(int(cell[d].second) - int(cell[d - 1].second));
+      EXPECT_EQ(dx + dy, 1) << "order " << order << " index " << d;
+    }
+  }
+}
+
+TEST(Hilbert, SixteenLevelsMatchTheLevelByLevelDefinition) {
+  // The classic formulation (rotate the coordinates quadrant by quadrant) as the oracle for the
+  // four-levels-at-a-time table used at order 16.
+  auto reference = [](std::uint32_t x, std::uint32_t y) {
+    std::uint32_t d = 0;
+    for (std::uint32_t s = 1u << 15; s > 0; s >>= 1) {
+      std::uint32_t rx = (x & s) ? 1 : 0, ry = (y & s) ? 1 : 0;
+      d += s * s * ((3 * rx) ^ ry);
+      if (ry == 0) {
+        if (rx == 1) {
+          x = s - 1 - (x & (s - 1));
+          y = s - 1 - (y & (s - 1));
+        }
+        std::swap(x, y);
+      }
+    }
+    return d;
+  };
+  std::mt19937 rng(5);
+  for (int i = 0; i < 100000; ++i) {
+    std::uint32_t x = rng() & 0xffffu, y = rng() & 0xffffu;
+    ASSERT_EQ(hilbert_index(x, y, 16), reference(x, y)) << x << " " << y;
+  }
+}
+
 TEST(Hilbert, IsAPermutationAndAdjacentCellsAreConsecutive) {
   EXPECT_EQ(hilbert_index(0, 0, 1), 0u);
   EXPECT_EQ(hilbert_index(0, 1, 1), 1u);

@@ -2,8 +2,8 @@
 //
 // Consecutive points in this order are close in the plane, which keeps point location walks of
 // the incremental Delaunay construction short (and gives the MWT quadtree its array order).
-// Coordinates are quantised to a 2^L x 2^L grid over the bounding square (L <= 16, about four
-// points per cell); points in one cell keep their input order. O(n) with a three-pass radix sort.
+// Coordinates are quantised to a 2^16 x 2^16 grid over the bounding square; points in one cell
+// keep their input order. O(n) with a three-pass radix sort.
 #pragma once
 
 #include <cstddef>
