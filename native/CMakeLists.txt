@@ -27,14 +27,12 @@ target_link_libraries(_native PRIVATE optimaltin_core)
 
 # C++ unit tests (ctest).
 enable_testing()
-find_package(GTest)
-if(GTest_FOUND)
-  file(GLOB TEST_SOURCES CONFIGURE_DEPENDS tests/test_*.cpp)
-  add_executable(native_tests ${TEST_SOURCES})
-  target_link_libraries(native_tests PRIVATE optimaltin_core GTest::gtest_main)
-  include(GoogleTest)
-  gtest_discover_tests(native_tests)
-endif()
+find_package(GTest REQUIRED)  # required: a missing GoogleTest must not skip the C++ tests
+file(GLOB TEST_SOURCES CONFIGURE_DEPENDS tests/test_*.cpp)
+add_executable(native_tests ${TEST_SOURCES})
+target_link_libraries(native_tests PRIVATE optimaltin_core GTest::gtest_main)
+include(GoogleTest)
+gtest_discover_tests(native_tests)
 
 # Benchmark drivers (not tests): our core and, as the baseline, CGAL's Delaunay_triangulation_2.
 file(GLOB BENCH_SOURCES CONFIGURE_DEPENDS bench/*.cpp)
