@@ -347,7 +347,7 @@ class TinAlgorithmBase(QgsProcessingAlgorithm):
                 results[OUTPUT_MESH] = qgis_io.write_mesh(path, xyz, triangles, crs)
                 written.append(("file", results[OUTPUT_MESH]))
                 self.loadMeshOnCompletion(results[OUTPUT_MESH], crs, context)
-            srs = qgis_io.srs_from_crs(crs, gpkg_write.Srs)
+            srs = qgis_io.srs_from_crs(crs)
             for group in groups.values():
                 multi.setCurrentStep(step)
                 step += 1

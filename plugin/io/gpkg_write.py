@@ -187,6 +187,22 @@ def _blob_constants(kind, srs_id):
     return np.frombuffer(gp, "V8")[0], np.frombuffer(wkb, f"V{len(wkb)}")[0]
 
 
+def iso_wkb(layer):
+    """Little-endian ISO WKB of every feature of ``layer``, as one (m, size) uint8 array (the
+    same bytes as the WKB part of the GeoPackage blobs; the feature-sink route uses it)."""
+    kind = _KINDS[layer.geometry]
+    conn = np.asarray(layer.connectivity)
+    conn = conn.reshape(len(conn), -1)
+    dtype = _blob_dtype(kind)
+    dtype = np.dtype([(name, dtype.fields[name][0]) for name in ("wkb", "xyz")])
+    rec = np.empty(len(conn), dtype)
+    rec["wkb"] = _blob_constants(kind, 0)[1]
+    xyz = np.asarray(layer.xyz, dtype=np.float64)
+    for slot, j in enumerate(kind.ring):
+        rec["xyz"][:, slot] = xyz[conn[:, j]]
+    return rec.view(np.uint8).reshape(len(conn), -1)
+
+
 def _blobs(kind, dtype, consts, xyz, conn):
     """Blobs (list of bytes) and float64 (c, 4) boxes minx, maxx, miny, maxy for a chunk."""
     corners = [xyz[conn[:, j]] for j in range(conn.shape[1])] if conn.ndim == 2 else [xyz[conn]]

@@ -17,15 +17,14 @@ from qgis.core import (QgsCoordinateReferenceSystem, QgsDataSourceUri, QgsFeatur
                        QgsProcessingUtils, QgsProviderRegistry, QgsVectorFileWriter, QgsWkbTypes)
 from qgis.PyQt.QtCore import QVariant
 
+from . import gpkg_write
+
 #: Geometry names of ``gpkg_write.Layer`` -> QGIS WKB type of the equivalent feature sink.
 WKB_TYPES = {
     "POLYGON Z": QgsWkbTypes.PolygonZ,
     "LINESTRING Z": QgsWkbTypes.LineStringZ,
     "POINT Z": QgsWkbTypes.PointZ,
 }
-
-#: Vertices per feature of each geometry (a polygon ring repeats its first vertex).
-_RING = {"POLYGON Z": (0, 1, 2, 0), "LINESTRING Z": (0, 1), "POINT Z": (0,)}
 
 
 # ----------------------------------------------------------------------------------------------
@@ -101,8 +100,8 @@ def remove_file_output(destination):
 # ----------------------------------------------------------------------------------------------
 # CRS
 
-def srs_from_crs(crs, srs_class):
-    """``gpkg_write.Srs`` of a QGIS CRS (``srs_class`` is that dataclass), or None when invalid.
+def srs_from_crs(crs):
+    """``gpkg_write.Srs`` of a QGIS CRS, or None when invalid.
 
     ``EPSG:28992`` -> organization "EPSG", code 28992; a CRS without an authority code (a custom
     WKT) is given organization "NONE" and code 0 with its WKT (the writer assigns an srs_id).
@@ -115,8 +114,8 @@ def srs_from_crs(crs, srs_class):
         code = int(code)
     except ValueError:
         organization, code = "NONE", 0
-    return srs_class(organization=organization or "NONE", code=code, wkt=wkt,
-                     name=crs.description())
+    return gpkg_write.Srs(organization=organization or "NONE", code=code, wkt=wkt,
+                          name=crs.description())
 
 
 # ----------------------------------------------------------------------------------------------
@@ -137,37 +136,13 @@ def qgs_fields(fields):
     return out
 
 
-def _wkb_records(layer):
-    """ISO WKB of every feature of a ``gpkg_write.Layer``, as one (m, size) uint8 array."""
-    corners = _RING[layer.geometry]
-    conn = np.asarray(layer.connectivity)
-    index = conn.reshape(len(conn), -1)[:, list(corners)] if conn.ndim > 1 else conn[:, None]
-    coords = np.asarray(layer.xyz, dtype="<f8")[index]  # (m, k, 3)
-    m, k = len(index), len(corners)
-    if layer.geometry == "POLYGON Z":
-        header = [("order", "u1"), ("type", "<u4"), ("rings", "<u4"), ("n", "<u4")]
-        values = dict(type=1003, rings=1, n=k)
-    elif layer.geometry == "LINESTRING Z":
-        header = [("order", "u1"), ("type", "<u4"), ("n", "<u4")]
-        values = dict(type=1002, n=k)
-    else:
-        header = [("order", "u1"), ("type", "<u4")]
-        values = dict(type=1001)
-    record = np.zeros(m, dtype=np.dtype(header + [("xyz", "<f8", (k, 3))]))
-    record["order"] = 1
-    for name, value in values.items():
-        record[name] = value
-    record["xyz"] = coords
-    return record.view(np.uint8).reshape(m, -1)
-
-
 def write_sink(sink, layer, feedback=None, chunk=20000, progress=None):
     """Add every feature of a ``gpkg_write.Layer`` to a QGIS feature sink.
 
     Geometries are built as WKB with numpy (one ``fromWkb`` per feature, no coordinate loop in
     Python). Raises QgsProcessingException on cancel or when the sink refuses features.
     """
-    wkb = _wkb_records(layer)
+    wkb = gpkg_write.iso_wkb(layer)
     columns = [np.asarray(v).tolist() for v in layer.fields.values()]
     fields = qgs_fields(layer.fields)
     m = len(wkb)
