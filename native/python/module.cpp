@@ -4,9 +4,13 @@
 namespace py = pybind11;
 
 void bind_delaunay(py::module_& m);
+void bind_flip(py::module_& m);
+void bind_orderk(py::module_& m);
 
 PYBIND11_MODULE(_native, m) {
   m.doc() = "Native core of Optimal TIN (exact predicates, triangulations). "
             "Use the optimal_tin.core façade rather than this module directly.";
   bind_delaunay(m);
+  bind_flip(m);
+  bind_orderk(m);
 }

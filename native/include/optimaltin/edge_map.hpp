@@ -1,0 +1,75 @@
+// Hash map from an undirected edge {a, b} to an id: open addressing with linear probing, the
+// table kept at most half full (the paper's perfect hashing plays the same role: O(1) lookups).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+namespace optimaltin {
+
+class EdgeMap {
+ public:
+  explicit EdgeMap(std::size_t expected = 16) { rehash(expected * 2); }
+
+  // The id stored for {a, b}, or -1.
+  std::int32_t find(std::int32_t a, std::int32_t b) const {
+    std::uint64_t key = pack(a, b);
+    for (std::size_t i = slot(key);; i = (i + 1) & mask_) {
+      if (keys_[i] == key) return values_[i];
+      if (keys_[i] == kEmpty) return -1;
+    }
+  }
+
+  // Stores {a, b} -> id unless present; returns the id now stored.
+  std::int32_t insert(std::int32_t a, std::int32_t b, std::int32_t id) {
+    if (2 * (size_ + 1) > keys_.size()) rehash(keys_.size() * 2);
+    std::uint64_t key = pack(a, b);
+    for (std::size_t i = slot(key);; i = (i + 1) & mask_) {
+      if (keys_[i] == key) return values_[i];
+      if (keys_[i] == kEmpty) {
+        keys_[i] = key;
+        values_[i] = id;
+        ++size_;
+        return id;
+      }
+    }
+  }
+
+ private:
+  static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};
+  static std::uint64_t pack(std::int32_t a, std::int32_t b) {
+    if (a > b) std::swap(a, b);
+    return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) |
+           static_cast<std::uint32_t>(b);
+  }
+  std::size_t slot(std::uint64_t key) const {
+    return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> shift_);
+  }
+  void rehash(std::size_t want) {
+    std::size_t capacity = 16;
+    int bits = 4;
+    while (capacity < want) capacity <<= 1, ++bits;
+    std::vector<std::uint64_t> old_keys(capacity, kEmpty);
+    std::vector<std::int32_t> old_values(capacity);
+    old_keys.swap(keys_);
+    old_values.swap(values_);
+    mask_ = capacity - 1;
+    shift_ = 64 - bits;
+    size_ = 0;
+    for (std::size_t i = 0; i < old_keys.size(); ++i)
+      if (old_keys[i] != kEmpty) {
+        std::size_t j = slot(old_keys[i]);
+        while (keys_[j] != kEmpty) j = (j + 1) & mask_;
+        keys_[j] = old_keys[i];
+        values_[j] = old_values[i];
+        ++size_;
+      }
+  }
+
+  std::vector<std::uint64_t> keys_;
+  std::vector<std::int32_t> values_;
+  std::size_t mask_ = 0, size_ = 0;
+  int shift_ = 60;
+};
+
+}  // namespace optimaltin

@@ -1,0 +1,182 @@
+// Binding of the order-k optimizer (orderk.hpp): the three native stages in one call, returning the
+// triangles chosen by the dynamic programs and the faces left for the integer program.
+#include <chrono>
+#include <cmath>
+
+#include "callbacks.hpp"
+#include "optimaltin/delaunay.hpp"
+#include "optimaltin/orderk.hpp"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+struct Run {
+  optimaltin::Triangulation dt;
+  optimaltin::OrderKCandidates candidates;
+  optimaltin::OrderKSubdivision subdivision;
+  optimaltin::OrderKSolution solution;
+  double t_delaunay = 0, t_candidates = 0, t_subdivision = 0, t_optimize = 0;
+};
+
+const optimaltin::Point* checked_points(const PointArray& xy) {
+  const auto* points = as_points(xy, "xy");
+  for (py::ssize_t i = 0; i < xy.shape(0); ++i)
+    if (!std::isfinite(points[i].x) || !std::isfinite(points[i].y))
+      throw py::value_error("xy row " + std::to_string(i) + " is not finite");
+  return points;
+}
+
+void structure(Run& run, const optimaltin::Point* points, std::size_t n, int k,
+               optimaltin::Progress& monitor) {
+  auto t0 = Clock::now();
+  monitor.set_stage(0.0, 0.1);
+  run.dt = optimaltin::delaunay(points, n, monitor);
+  run.t_delaunay = seconds_since(t0);
+  t0 = Clock::now();
+  monitor.set_stage(0.1, 0.6);
+  run.candidates = optimaltin::order_k_candidates(points, n, run.dt, k, monitor);
+  run.t_candidates = seconds_since(t0);
+  t0 = Clock::now();
+  monitor.set_stage(0.6, 0.75);
+  run.subdivision = optimaltin::order_k_subdivision(points, n, run.dt, run.candidates, monitor);
+  run.t_subdivision = seconds_since(t0);
+}
+
+py::dict structure_dict(const Run& run) {
+  const auto& s = run.subdivision;
+  std::vector<std::int32_t> sizes, components;
+  for (const auto& r : s.regions) sizes.push_back(r.dt_triangles), components.push_back(r.components());
+  auto len = static_cast<py::ssize_t>(s.regions.size());
+  std::int64_t alive = 0, fixed = 0, triangles = 0;
+  for (std::size_t e = 0; e < s.edge_alive.size(); ++e) alive += s.edge_alive[e], fixed += s.edge_fixed[e];
+  for (auto a : s.triangle_alive) triangles += a;
+  py::dict out;
+  out["region_triangles"] = to_numpy(std::move(sizes), {len});
+  const auto& c = run.candidates;
+  auto nc = static_cast<py::ssize_t>(c.num_triangles());
+  out["candidate_triangles"] = to_numpy(std::vector<std::int32_t>(c.triangles), {nc, 3});
+  out["candidate_orders"] = to_numpy(std::vector<std::int32_t>(c.orders), {nc});
+  out["candidate_alive"] = to_numpy(std::vector<std::uint8_t>(s.triangle_alive), {nc});
+  out["region_components"] = to_numpy(std::move(components), {len});
+  py::dict stats;
+  stats["candidate_edges"] = run.candidates.num_edges();
+  stats["candidate_triangles"] = run.candidates.num_triangles();
+  stats["useful_edges"] = alive;
+  stats["useful_triangles"] = triangles;
+  stats["fixed_edges"] = fixed;
+  stats["seconds_delaunay"] = run.t_delaunay;
+  stats["seconds_candidates"] = run.t_candidates;
+  stats["seconds_subdivision"] = run.t_subdivision;
+  out["stats"] = stats;
+  return out;
+}
+
+// Triangles, fixed sides (face on the left) and counted vertices of one integer-program face.
+py::dict face_dict(const Run& run, const std::vector<std::int32_t>& regions,
+                   const std::vector<std::int32_t>& tokens) {
+  const auto& c = run.candidates;
+  const auto& s = run.subdivision;
+  std::vector<std::uint8_t> in_face(s.regions.size(), 0);
+  for (std::int32_t r : regions) in_face[r] = 1;
+  std::vector<std::int32_t> tri, sides;
+  for (std::size_t t = 0; t < c.num_triangles(); ++t)
+    if (s.triangle_alive[t] && in_face[s.triangle_region[t]])
+      tri.insert(tri.end(), &c.triangles[3 * t], &c.triangles[3 * t + 3]);
+  for (std::size_t h = 0; h < run.dt.triangles.size(); ++h)
+    if (in_face[s.dt_triangle_region[h / 3]] && s.edge_fixed[c.halfedge_edge[h]]) {
+      sides.push_back(run.dt.triangles[h]);
+      sides.push_back(run.dt.triangles[optimaltin::next_halfedge(static_cast<std::int32_t>(h))]);
+    }
+  std::vector<std::int32_t> delaunay;
+  for (std::size_t t = 0; t < run.dt.size(); ++t)
+    if (in_face[s.dt_triangle_region[t]])
+      delaunay.insert(delaunay.end(), &run.dt.triangles[3 * t], &run.dt.triangles[3 * t + 3]);
+  py::dict face;
+  auto nd = static_cast<py::ssize_t>(delaunay.size() / 3);
+  face["delaunay"] = to_numpy(std::move(delaunay), {nd, 3});
+  face["regions"] = to_numpy(std::vector<std::int32_t>(regions), {static_cast<py::ssize_t>(regions.size())});
+  auto nt = static_cast<py::ssize_t>(tri.size() / 3), ns = static_cast<py::ssize_t>(sides.size() / 2);
+  face["triangles"] = to_numpy(std::move(tri), {nt, 3});
+  face["fixed_sides"] = to_numpy(std::move(sides), {ns, 2});
+  face["tokens"] = to_numpy(std::vector<std::int32_t>(tokens), {static_cast<py::ssize_t>(tokens.size())});
+  return face;
+}
+
+}  // namespace
+
+void bind_orderk(py::module_& m) {
+  m.def(
+      "orderk_structure",
+      [](PointArray xy, int k, py::object progress, py::object is_canceled) {
+        if (k < 0) throw py::value_error("k must be >= 0");
+        const auto* points = checked_points(xy);
+        auto n = static_cast<std::size_t>(xy.shape(0));
+        auto monitor = make_progress(progress, is_canceled);
+        Run run;
+        {
+          py::gil_scoped_release release;
+          structure(run, points, n, k, monitor);
+        }
+        return structure_dict(run);
+      },
+      py::arg("xy"), py::arg("k"), py::arg("progress") = py::none(),
+      py::arg("is_canceled") = py::none(),
+      "Fixed edges and regions of the order-k triangulations: region sizes in Delaunay triangles, "
+      "components inside each region, and counts.");
+
+  m.def(
+      "orderk",
+      [](PointArray xy, IndexArray rank, int k, int objective, bool hull_minima,
+         py::object progress, py::object is_canceled) {
+        if (k < 0) throw py::value_error("k must be >= 0");
+        if (objective != 0 && objective != 1) throw py::value_error("objective must be 0 or 1");
+        const auto* points = checked_points(xy);
+        auto n = static_cast<std::size_t>(xy.shape(0));
+        if (rank.ndim() != 1 || static_cast<std::size_t>(rank.shape(0)) != n)
+          throw py::value_error("rank must have one entry per point");
+        auto monitor = make_progress(progress, is_canceled);
+        Run run;
+        {
+          py::gil_scoped_release release;
+          structure(run, points, n, k, monitor);
+          auto t0 = Clock::now();
+          monitor.set_stage(0.75, 1.0);
+          run.solution = optimaltin::order_k_optimize(
+              points, rank.data(), n, run.dt, run.candidates, run.subdivision,
+              static_cast<optimaltin::OrderKObjective>(objective), hull_minima, monitor);
+          run.t_optimize = seconds_since(t0);
+        }
+        py::dict out = structure_dict(run);
+        const auto& c = run.candidates;
+        std::vector<std::int32_t> tri, orders;
+        for (std::int32_t t : run.solution.triangles) {
+          tri.insert(tri.end(), &c.triangles[3 * t], &c.triangles[3 * t + 3]);
+          orders.push_back(c.orders[t]);
+        }
+        auto nt = static_cast<py::ssize_t>(orders.size());
+        out["triangles"] = to_numpy(std::move(tri), {nt, 3});
+        out["orders"] = to_numpy(std::move(orders), {nt});
+        auto m3 = static_cast<py::ssize_t>(run.dt.size());
+        out["dt_triangles"] = to_numpy(std::vector<std::int32_t>(run.dt.triangles), {m3, 3});
+        out["dt_halfedges"] = to_numpy(std::vector<std::int32_t>(run.dt.halfedges), {3 * m3});
+        out["dp_value"] = run.solution.dp_value;
+        py::list faces;
+        for (std::size_t f = 0; f < run.solution.hard_faces.size(); ++f)
+          faces.append(face_dict(run, run.solution.hard_faces[f], run.solution.hard_face_tokens[f]));
+        out["hard_faces"] = faces;
+        py::dict stats = out["stats"];
+        stats["coupled_vertices"] = run.solution.coupled_vertices;
+        stats["enumerated_clusters"] = run.solution.enumerated_clusters;
+        stats["seconds_optimize"] = run.t_optimize;
+        return out;
+      },
+      py::arg("xy"), py::arg("rank"), py::arg("k"), py::arg("objective"),
+      py::arg("hull_minima") = false, py::arg("progress") = py::none(),
+      py::arg("is_canceled") = py::none(),
+      "Optimal order-k triangulation by the dynamic programs; faces the integer program must "
+      "solve are returned in 'hard_faces'. objective: 0 fewest local minima, 1 least length.");
+}

@@ -1,0 +1,260 @@
+// Stage 1 of the order-k optimizer: all admissible triangles (empty, order <= k) reachable from
+// the convex hull through shared edges, edge by edge.
+//
+// For an edge ab, the circles through a and b form a pencil with one real parameter t (the
+// centre's position on the bisector, growing towards the right of a->b): a point p right of a->b
+// is inside C(t) iff t > t_p, a point left of it iff t < t_p. The order of triangle (a, b, r)
+// for r on the right is A_r + B_r, A_r = #{right p : t_p < t_r} and B_r = #{left p : t_p > t_r}
+// (Lemma 2: only the first k + 1 right points in t order can be third points). Comparing t_p and
+// t_q is one exact incircle test, so ties (cocircular points) are exact groups.
+//
+// The right points in t order come from a best-first search over the Delaunay graph. It is exact
+// by this lemma: the input points in a closed disk are connected by Delaunay edges with both ends
+// in that disk (docs/algorithms/orderktin.md). The search starts from the closed disk of a known
+// admissible triangle abw (the seed), S = {points inside or on C(a, b, w)}; the next right point
+// r* in t order lies in the closed disk of C(t_r*), whose other points are a, b, right points
+// already taken, and left points with t >= t_r* -- all in S. So r* is a Delaunay neighbour of a
+// point already visited, and popping the smallest t among those neighbours is exact, with no
+// graph-distance bound (which fails on cocircular input, e.g. around holes in a grid).
+//
+// Emptiness of (a, b, r): only right points with t_p <= t_r can lie in it, and they are in the
+// list; a point lies in the closed triangle iff its angles at a and at b are both no larger than
+// r's, so the empty triangles are the minima of a staircase (the proof of Lemma 3).
+//
+// Completeness: every triangulation contains the convex hull edges, which are seeded; the sweep of
+// an edge finds every admissible triangle on both of its sides; a triangulation's triangles are
+// connected through shared edges. So every triangle of every order-k triangulation is found.
+#include <algorithm>
+#include <array>
+#include <vector>
+
+#include "optimaltin/edge_map.hpp"
+#include "optimaltin/orderk.hpp"
+
+namespace optimaltin {
+namespace {
+
+struct Adjacency {
+  std::vector<std::int32_t> offsets, neighbours;
+  const std::int32_t* begin(std::int32_t v) const { return neighbours.data() + offsets[v]; }
+  const std::int32_t* end(std::int32_t v) const { return neighbours.data() + offsets[v + 1]; }
+};
+
+// Delaunay neighbours of every vertex (each undirected edge once per end).
+Adjacency delaunay_adjacency(const Triangulation& dt, std::size_t n) {
+  Adjacency adj;
+  adj.offsets.assign(n + 1, 0);
+  const auto& tri = dt.triangles;
+  const auto& he = dt.halfedges;
+  auto each_edge = [&](auto&& f) {
+    for (std::size_t e = 0; e < tri.size(); ++e)
+      if (he[e] < 0 || static_cast<std::size_t>(he[e]) > e)
+        f(tri[e], tri[next_halfedge(static_cast<std::int32_t>(e))]);
+  };
+  each_edge([&](std::int32_t a, std::int32_t b) { ++adj.offsets[a + 1], ++adj.offsets[b + 1]; });
+  for (std::size_t v = 0; v < n; ++v) adj.offsets[v + 1] += adj.offsets[v];
+  adj.neighbours.resize(adj.offsets[n]);
+  std::vector<std::int32_t> fill(adj.offsets.begin(), adj.offsets.end() - 1);
+  each_edge([&](std::int32_t a, std::int32_t b) {
+    adj.neighbours[fill[a]++] = b;
+    adj.neighbours[fill[b]++] = a;
+  });
+  return adj;
+}
+
+class Enumerator {
+ public:
+  Enumerator(const Point* points, std::size_t n, const Triangulation& dt, int k)
+      : p_(points), k_(k), adj_(delaunay_adjacency(dt, n)), mark_(n, 0), queued_(n, 0), empty_mark_(n, 0),
+        map_(n * static_cast<std::size_t>(k + 3) * 2) {
+    out_.k = k;
+  }
+
+  OrderKCandidates run(const Triangulation& dt, Progress& progress) {
+    const auto& tri = dt.triangles;
+    const auto& he = dt.halfedges;
+    out_.halfedge_edge.assign(tri.size(), -1);
+    for (std::size_t e = 0; e < tri.size(); ++e) {
+      auto h = static_cast<std::int32_t>(e);
+      if (he[e] >= 0 && he[e] < h) {
+        out_.halfedge_edge[e] = out_.halfedge_edge[he[e]];
+        continue;
+      }
+      std::int32_t id = add_edge(tri[e], tri[next_halfedge(h)], tri[prev_halfedge(h)]);
+      out_.edge_halfedge[id] = h;
+      out_.halfedge_edge[e] = id;
+    }
+    for (std::size_t i = 0; i < seed_.size(); ++i) {
+      process(static_cast<std::int32_t>(i));
+      progress.tick(static_cast<double>(i) / static_cast<double>(seed_.size()));
+    }
+    return std::move(out_);
+  }
+
+ private:
+  // Exact pencil order for the right side of a -> b: is t_p < t_q (p strictly inside C(a, b, q))?
+  bool earlier(std::int32_t a, std::int32_t b, std::int32_t p, std::int32_t q) const {
+    return incircle(p_[b], p_[a], p_[q], p_[p]) > 0;
+  }
+  bool same_time(std::int32_t a, std::int32_t b, std::int32_t p, std::int32_t q) const {
+    return incircle(p_[b], p_[a], p_[q], p_[p]) == 0;
+  }
+  bool right_of(std::int32_t a, std::int32_t b, std::int32_t p) const {
+    return orient(p_[a], p_[b], p_[p]) < 0;
+  }
+
+  std::int32_t add_edge(std::int32_t a, std::int32_t b, std::int32_t apex) {
+    auto id = static_cast<std::int32_t>(seed_.size());
+    if (map_.insert(a, b, id) != id) return -1;
+    out_.edges.push_back(std::min(a, b));
+    out_.edges.push_back(std::max(a, b));
+    out_.edge_halfedge.push_back(-1);
+    seed_.push_back(apex);
+    return id;
+  }
+
+  std::int32_t directed(std::int32_t a, std::int32_t b) const {
+    std::int32_t e = map_.find(a, b);
+    return 2 * e + (a < b ? 0 : 1);
+  }
+
+  // The points inside or on the circle through a, b, w (a Delaunay walk restricted to the disk).
+  void closed_disk(std::int32_t a, std::int32_t b, std::int32_t w) {
+    ++stamp_;
+    disk_.clear();
+    const Point *c0 = &p_[a], *c1 = &p_[b], *c2 = &p_[w];
+    if (orient(*c0, *c1, *c2) < 0) std::swap(c1, c2);
+    for (std::int32_t v : {a, b, w}) mark_[v] = stamp_, disk_.push_back(v);
+    for (std::size_t i = 0; i < disk_.size(); ++i)
+      for (const std::int32_t* q = adj_.begin(disk_[i]); q != adj_.end(disk_[i]); ++q)
+        if (mark_[*q] != stamp_ && incircle(*c0, *c1, *c2, p_[*q]) >= 0) {
+          mark_[*q] = stamp_;
+          disk_.push_back(*q);
+        }
+  }
+
+  // The right side of a -> b in pencil order, up to the first group with more than k points
+  // before it. before[i] = number of listed points strictly earlier than list[i].
+  void sweep(std::int32_t a, std::int32_t b, std::vector<std::int32_t>& list,
+             std::vector<std::int32_t>& before) {
+    list.clear();
+    before.clear();
+    for (std::int32_t v : disk_)
+      if (v != a && v != b && right_of(a, b, v)) list.push_back(v);
+    std::sort(list.begin(), list.end(),
+              [&](std::int32_t p, std::int32_t q) { return earlier(a, b, p, q); });
+    for (std::size_t i = 0; i < list.size(); ++i)
+      before.push_back(i > 0 && same_time(a, b, list[i], list[i - 1]) ? before[i - 1]
+                                                                       : static_cast<int>(i));
+    ++queue_stamp_;
+    heap_.clear();
+    auto later = [&](std::int32_t p, std::int32_t q) { return earlier(a, b, q, p); };
+    auto push_neighbours = [&](std::int32_t v) {
+      for (const std::int32_t* q = adj_.begin(v); q != adj_.end(v); ++q)
+        if (mark_[*q] != stamp_ && queued_[*q] != queue_stamp_ && right_of(a, b, *q)) {
+          queued_[*q] = queue_stamp_;
+          heap_.push_back(*q);
+          std::push_heap(heap_.begin(), heap_.end(), later);
+        }
+    };
+    for (std::int32_t v : disk_) push_neighbours(v);
+    while (!heap_.empty()) {
+      std::int32_t p = heap_.front();
+      int count = !list.empty() && same_time(a, b, p, list.back())
+                      ? before.back()
+                      : static_cast<int>(list.size());
+      if (count > k_) break;
+      std::pop_heap(heap_.begin(), heap_.end(), later);
+      heap_.pop_back();
+      mark_[p] = stamp_;
+      list.push_back(p);
+      before.push_back(count);
+      push_neighbours(p);
+    }
+  }
+
+  // Which listed right points r make an empty triangle (a, b, r): the staircase minima in
+  // (angle at a, angle at b).
+  void empty_triangles(std::int32_t a, std::int32_t b, const std::vector<std::int32_t>& list) {
+    order_.assign(list.begin(), list.end());
+    auto smaller_at_b = [&](std::int32_t p, std::int32_t q) {
+      return orient(p_[b], p_[p], p_[q]) > 0;
+    };
+    std::sort(order_.begin(), order_.end(), [&](std::int32_t p, std::int32_t q) {
+      int s = orient(p_[a], p_[p], p_[q]);
+      return s < 0 || (s == 0 && smaller_at_b(p, q));
+    });
+    ++empty_stamp_;
+    std::int32_t best = -1;
+    for (std::int32_t r : order_)
+      if (best < 0 || smaller_at_b(r, best)) {
+        best = r;
+        empty_mark_[r] = empty_stamp_;
+      }
+  }
+
+  // Admissible triangles on the right of a -> b; `other` is the sweep of b -> a.
+  void emit(std::int32_t a, std::int32_t b, const std::vector<std::int32_t>& list,
+            const std::vector<std::int32_t>& before, const std::vector<std::int32_t>& other) {
+    empty_triangles(a, b, list);
+    std::size_t inside = other.size();  // prefix of `other` strictly inside C(a, b, r)
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      std::int32_t r = list[i];
+      while (inside > 0 && incircle(p_[b], p_[a], p_[r], p_[other[inside - 1]]) <= 0) --inside;
+      int order = before[i] + static_cast<int>(inside);
+      if (order > k_ || empty_mark_[r] != empty_stamp_) continue;
+      // Counter-clockwise (b, a, r); record once, from the edge of its two smaller vertices.
+      new_edges_.push_back({a, r, b});
+      new_edges_.push_back({r, b, a});
+      if (r > a && r > b) {
+        out_.triangles.insert(out_.triangles.end(), {b, a, r});
+        out_.orders.push_back(order);
+      }
+    }
+  }
+
+  void process(std::int32_t id) {
+    std::int32_t a = out_.edges[2 * id], b = out_.edges[2 * id + 1];
+    closed_disk(a, b, seed_[id]);
+    sweep(a, b, right_, right_before_);
+    sweep(b, a, left_, left_before_);
+    new_edges_.clear();
+    emit(a, b, right_, right_before_, left_);
+    emit(b, a, left_, left_before_, right_);
+    for (const auto& e : new_edges_) add_edge(e[0], e[1], e[2]);
+  }
+
+ public:
+  // Directed edge ids of the recorded triangles' sides (after run()).
+  void finish(OrderKCandidates& c) const {
+    c.triangle_edges.resize(c.triangles.size());
+    for (std::size_t t = 0; t < c.num_triangles(); ++t)
+      for (int i = 0; i < 3; ++i)
+        c.triangle_edges[3 * t + i] =
+            directed(c.triangles[3 * t + i], c.triangles[3 * t + (i + 1) % 3]);
+  }
+
+ private:
+  const Point* p_;
+  int k_;
+  Adjacency adj_;
+  std::vector<std::uint32_t> mark_, queued_, empty_mark_;
+  std::uint32_t stamp_ = 0, queue_stamp_ = 0, empty_stamp_ = 0;
+  EdgeMap map_;
+  OrderKCandidates out_;
+  std::vector<std::int32_t> seed_;
+  std::vector<std::int32_t> disk_, heap_, order_, right_, right_before_, left_, left_before_;
+  std::vector<std::array<std::int32_t, 3>> new_edges_;
+};
+
+}  // namespace
+
+OrderKCandidates order_k_candidates(const Point* points, std::size_t n, const Triangulation& dt,
+                                    int k, Progress& progress) {
+  Enumerator enumerator(points, n, dt, k);
+  OrderKCandidates c = enumerator.run(dt, progress);
+  enumerator.finish(c);
+  return c;
+}
+
+}  // namespace optimaltin

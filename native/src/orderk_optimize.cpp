@@ -1,0 +1,367 @@
+// Stage 3 of the order-k optimizer: dynamic programs on the regions and the coupling of local
+// minima between regions.
+//
+// Dynamic program (Theorem 1, memoized over edges): node s = directed edge x -> y stands for the
+// part of the region on the left of s; a triangle (x, y, w) on that side leaves the parts left of
+// x -> w and of w -> y; a fixed edge ends the recursion. Only alive triangles (order <= k) are
+// tried, so each node costs O(k) and a region O(k^2) per vertex.
+//
+// Local minima (Theorem 3): flags (f_x, f_y) say whether the ends of s are still counted as
+// minima if nothing inside gives them a lower neighbour. A vertex w is counted in exactly one
+// place: at the triangle whose apex it becomes, its flag goes to one of the two children, whichever
+// is better (if w is not a minimum in the optimum, the child giving it a lower neighbour proves
+// it; if it is, both children agree) -- the same minimum over "who counts w" the paper writes out.
+//
+// Across regions the same idea is exact: a vertex v whose fixed edges all go up is a minimum iff
+// no region around it gives it a lower neighbour, so the optimum is the minimum, over designating
+// one region to count v, of the sum of independent region optima. A region that cannot give v a
+// lower neighbour is never the better choice, so only vertices with two or more "capable"
+// regions couple anything; the designations of each coupled cluster are enumerated when there are
+// few, and otherwise the cluster goes to the integer program whole.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <unordered_map>
+
+#include "optimaltin/orderk.hpp"
+
+namespace optimaltin {
+namespace {
+
+constexpr std::int32_t kInfinite = std::numeric_limits<std::int32_t>::max() / 4;
+constexpr std::int64_t kMaxDesignations = 4096;
+
+struct UnionFind {
+  std::vector<std::int32_t> parent;
+  explicit UnionFind(std::size_t n) : parent(n) {
+    for (std::size_t i = 0; i < n; ++i) parent[i] = static_cast<std::int32_t>(i);
+  }
+  std::int32_t find(std::int32_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  }
+  void unite(std::int32_t a, std::int32_t b) {
+    a = find(a), b = find(b);
+    if (a != b) parent[std::max(a, b)] = std::min(a, b);
+  }
+};
+
+class RegionSolver {
+ public:
+  RegionSolver(const Point* p, const std::int32_t* rank, std::size_t n, const Triangulation& dt,
+               const OrderKCandidates& c, const OrderKSubdivision& s, OrderKObjective objective)
+      : p_(p), rank_(rank), dt_(dt), c_(c), s_(s), minima_(objective == OrderKObjective::minima),
+        local_(2 * c.num_edges(), -1), token_(n, 0) {}
+
+  std::vector<std::uint8_t>& tokens() { return token_; }
+
+  // Optimal value of a simply connected region with the current tokens; appends the chosen
+  // candidate triangles to `chosen` when given.
+  double solve(std::int32_t region, std::vector<std::int32_t>* chosen) {
+    std::int32_t h = s_.regions[region].root_halfedge;
+    std::int32_t root = directed_of_halfedge(h);
+    std::int32_t x = dt_.triangles[h], y = dt_.triangles[next_halfedge(h)];
+    evaluate(root);
+    int flags = minima_ ? token_[x] * 2 + token_[y] : 0;
+    double value = minima_ ? static_cast<double>(mins_[local_[root]][flags]) : lens_[local_[root]];
+    if (minima_ ? mins_[local_[root]][flags] >= kInfinite : std::isinf(value))
+      throw std::logic_error("order-k region without a triangulation");
+    if (chosen) reconstruct(root, flags, *chosen);
+    for (std::int32_t d : nodes_) local_[d] = -1;
+    nodes_.clear();
+    mins_.clear();
+    lens_.clear();
+    state_.clear();
+    return value;
+  }
+
+ private:
+  std::int32_t directed_of_halfedge(std::int32_t h) const {
+    std::int32_t e = c_.halfedge_edge[h];
+    return 2 * e + (dt_.triangles[h] == c_.edges[2 * e] ? 0 : 1);
+  }
+  bool fixed(std::int32_t d) const { return s_.edge_fixed[d / 2] != 0; }
+  double length(std::int32_t d) const {
+    const Point &a = p_[c_.edges[d & ~1]], &b = p_[c_.edges[(d & ~1) + 1]];
+    return std::hypot(b.x - a.x, b.y - a.y);
+  }
+
+  // The triangle of entry 3t + i: its vertices x -> y (the node's edge), apex w, and children.
+  struct Step {
+    std::int32_t t, x, y, w, left, right;  // left: x -> w, right: w -> y
+  };
+  Step step(std::int32_t entry) const {
+    std::int32_t t = entry / 3, i = entry % 3;
+    const std::int32_t* v = &c_.triangles[3 * t];
+    const std::int32_t* te = &c_.triangle_edges[3 * t];
+    return {t, v[i], v[(i + 1) % 3], v[(i + 2) % 3], reverse_edge(te[(i + 2) % 3]),
+            reverse_edge(te[(i + 1) % 3])};
+  }
+
+  std::int32_t node(std::int32_t d) {
+    if (local_[d] < 0) {
+      local_[d] = static_cast<std::int32_t>(nodes_.size());
+      nodes_.push_back(d);
+      state_.push_back(0);
+      if (minima_) mins_.push_back({kInfinite, kInfinite, kInfinite, kInfinite});
+      else lens_.push_back(std::numeric_limits<double>::infinity());
+    }
+    return local_[d];
+  }
+
+  std::int32_t min_child(std::int32_t d, int f1, int f2) const {
+    return fixed(d) ? f1 + f2 : mins_[local_[d]][f1 * 2 + f2];
+  }
+
+  void compute(std::int32_t d) {
+    std::int32_t me = local_[d];
+    for (std::int32_t j = s_.left_offsets[d]; j < s_.left_offsets[d + 1]; ++j) {
+      Step st = step(s_.left_entries[j]);
+      if (minima_) {
+        for (int flags = 0; flags < 4; ++flags) {
+          std::int32_t v = minima_value(st, flags >> 1, flags & 1, nullptr);
+          mins_[me][flags] = std::min(mins_[me][flags], v);
+        }
+      } else {
+        double v = child_length(st.left) + child_length(st.right);
+        lens_[me] = std::min(lens_[me], v);
+      }
+    }
+  }
+
+  double child_length(std::int32_t d) const {
+    return fixed(d) ? 0.0 : lens_[local_[d]] + length(d);
+  }
+
+  // Value of choosing `st` under flags (fx, fy); option (if given) receives which child counts w.
+  std::int32_t minima_value(const Step& st, int fx, int fy, int* option) const {
+    int fx2 = fx && rank_[st.w] > rank_[st.x];
+    int fy2 = fy && rank_[st.w] > rank_[st.y];
+    int cw = token_[st.w] && rank_[st.x] > rank_[st.w] && rank_[st.y] > rank_[st.w];
+    std::int32_t a = min_child(st.left, fx2, cw) + min_child(st.right, 0, fy2);
+    std::int32_t b = min_child(st.left, fx2, 0) + min_child(st.right, cw, fy2);
+    if (option) *option = a <= b ? 0 : 1;
+    return std::min(std::min(a, b), kInfinite);
+  }
+
+  // Post-order evaluation of every node below `root` (explicit stack: regions can be large).
+  void evaluate(std::int32_t root) {
+    std::vector<std::int32_t> stack{root};
+    node(root);
+    while (!stack.empty()) {
+      std::int32_t d = stack.back();
+      std::int32_t me = local_[d];
+      if (state_[me] == 2) {
+        stack.pop_back();
+        continue;
+      }
+      if (state_[me] == 0) {
+        state_[me] = 1;
+        for (std::int32_t j = s_.left_offsets[d]; j < s_.left_offsets[d + 1]; ++j) {
+          Step st = step(s_.left_entries[j]);
+          for (std::int32_t child : {st.left, st.right}) {
+            if (fixed(child)) continue;
+            std::int32_t cn = node(child);
+            if (state_[cn] == 1) throw std::logic_error("order-k dynamic program: cycle");
+            if (state_[cn] == 0) stack.push_back(child);
+          }
+        }
+        continue;
+      }
+      compute(d);
+      state_[me] = 2;
+      stack.pop_back();
+    }
+  }
+
+  void reconstruct(std::int32_t root, int root_flags, std::vector<std::int32_t>& chosen) const {
+    struct Item {
+      std::int32_t d;
+      int flags;
+    };
+    std::vector<Item> stack{{root, root_flags}};
+    while (!stack.empty()) {
+      Item it = stack.back();
+      stack.pop_back();
+      std::int32_t me = local_[it.d];
+      bool found = false;
+      for (std::int32_t j = s_.left_offsets[it.d]; j < s_.left_offsets[it.d + 1] && !found; ++j) {
+        Step st = step(s_.left_entries[j]);
+        if (minima_) {
+          int fx = it.flags >> 1, fy = it.flags & 1, option = 0;
+          if (minima_value(st, fx, fy, &option) != mins_[me][it.flags]) continue;
+          int fx2 = fx && rank_[st.w] > rank_[st.x];
+          int fy2 = fy && rank_[st.w] > rank_[st.y];
+          int cw = token_[st.w] && rank_[st.x] > rank_[st.w] && rank_[st.y] > rank_[st.w];
+          if (!fixed(st.left)) stack.push_back({st.left, fx2 * 2 + (option == 0 ? cw : 0)});
+          if (!fixed(st.right)) stack.push_back({st.right, (option == 1 ? cw : 0) * 2 + fy2});
+        } else {
+          if (child_length(st.left) + child_length(st.right) != lens_[me]) continue;
+          if (!fixed(st.left)) stack.push_back({st.left, 0});
+          if (!fixed(st.right)) stack.push_back({st.right, 0});
+        }
+        chosen.push_back(st.t);
+        found = true;
+      }
+      if (!found) throw std::logic_error("order-k dynamic program: lost optimum");
+    }
+  }
+
+  const Point* p_;
+  const std::int32_t* rank_;
+  const Triangulation& dt_;
+  const OrderKCandidates& c_;
+  const OrderKSubdivision& s_;
+  bool minima_;
+  std::vector<std::int32_t> local_, nodes_;
+  std::vector<std::uint8_t> state_, token_;
+  std::vector<std::array<std::int32_t, 4>> mins_;
+  std::vector<double> lens_;
+};
+
+}  // namespace
+
+OrderKSolution order_k_optimize(const Point* points, const std::int32_t* rank, std::size_t n,
+                                const Triangulation& dt, const OrderKCandidates& c,
+                                const OrderKSubdivision& s, OrderKObjective objective,
+                                bool hull_minima, Progress& progress) {
+  OrderKSolution out;
+  RegionSolver solver(points, rank, n, dt, c, s, objective);
+  std::size_t nr = s.regions.size();
+  if (objective == OrderKObjective::length) {
+    for (std::size_t e = 0; e < c.num_edges(); ++e)
+      if (s.edge_fixed[e]) {
+        const Point &a = points[c.edges[2 * e]], &b = points[c.edges[2 * e + 1]];
+        out.dp_value += std::hypot(b.x - a.x, b.y - a.y);
+      }
+    for (std::size_t r = 0; r < nr; ++r) {
+      if (s.regions[r].simply_connected())
+        out.dp_value += solver.solve(static_cast<std::int32_t>(r), &out.triangles);
+      else
+        out.hard_faces.push_back({static_cast<std::int32_t>(r)}), out.hard_face_tokens.emplace_back();
+      progress.tick(static_cast<double>(r) / static_cast<double>(nr));
+    }
+    return out;
+  }
+
+  // Which vertices can be minima, and which regions can give them a lower neighbour.
+  std::vector<std::uint8_t> countable(n, 1);
+  for (std::size_t h = 0; h < dt.halfedges.size(); ++h)
+    if (dt.halfedges[h] < 0 && !hull_minima)
+      countable[dt.triangles[h]] = countable[dt.triangles[next_halfedge(static_cast<std::int32_t>(h))]] = 0;
+  std::vector<std::pair<std::int32_t, std::int32_t>> capable;  // (vertex, region)
+  for (std::size_t e = 0; e < c.num_edges(); ++e) {
+    if (!s.edge_alive[e]) continue;
+    std::int32_t a = c.edges[2 * e], b = c.edges[2 * e + 1];
+    std::int32_t high = rank[a] > rank[b] ? a : b;
+    if (s.edge_fixed[e]) countable[high] = 0;  // a fixed lower neighbour: never a minimum
+    else capable.push_back({high, s.edge_region[e]});
+  }
+  std::sort(capable.begin(), capable.end());
+  capable.erase(std::unique(capable.begin(), capable.end()), capable.end());
+
+  std::vector<std::int32_t> designated(n, -1);
+  std::vector<std::int32_t> ambiguous;                 // coupled vertices
+  std::vector<std::vector<std::int32_t>> choices;      // their capable regions
+  UnionFind clusters(nr);
+  std::int64_t certain = 0;
+  for (std::size_t i = 0, j = 0; i < n; ++i) {
+    std::size_t begin = j;
+    while (j < capable.size() && capable[j].first == static_cast<std::int32_t>(i)) ++j;
+    if (!countable[i]) continue;
+    std::size_t count = j - begin;
+    if (count == 0) {
+      ++certain;  // no lower neighbour possible in any order-k triangulation
+    } else if (count == 1) {
+      designated[i] = capable[begin].second;
+    } else {
+      ambiguous.push_back(static_cast<std::int32_t>(i));
+      choices.emplace_back();
+      for (std::size_t q = begin; q < j; ++q) {
+        choices.back().push_back(capable[q].second);
+        clusters.unite(capable[begin].second, capable[q].second);
+      }
+    }
+  }
+  out.coupled_vertices = static_cast<std::int64_t>(ambiguous.size());
+  out.dp_value = static_cast<double>(certain);
+
+  // Regions grouped by cluster; designated vertices grouped by region.
+  std::vector<std::vector<std::int32_t>> members(nr), region_tokens(nr), cluster_ambiguous(nr);
+  for (std::size_t r = 0; r < nr; ++r) members[clusters.find(static_cast<std::int32_t>(r))].push_back(static_cast<std::int32_t>(r));
+  for (std::size_t v = 0; v < n; ++v)
+    if (designated[v] >= 0) region_tokens[designated[v]].push_back(static_cast<std::int32_t>(v));
+  for (std::size_t a = 0; a < ambiguous.size(); ++a)
+    cluster_ambiguous[clusters.find(choices[a][0])].push_back(static_cast<std::int32_t>(a));
+
+  auto& token = solver.tokens();
+  auto solve_with = [&](std::int32_t r, const std::vector<std::int32_t>& extra,
+                        std::vector<std::int32_t>* chosen) {
+    for (std::int32_t v : region_tokens[r]) token[v] = 1;
+    for (std::int32_t v : extra) token[v] = 1;
+    double value = solver.solve(r, chosen);
+    for (std::int32_t v : region_tokens[r]) token[v] = 0;
+    for (std::int32_t v : extra) token[v] = 0;
+    return value;
+  };
+  auto dp_region = [&](std::int32_t r) {
+    return s.regions[r].simply_connected() && !s.regions[r].repeated_vertex;
+  };
+
+  std::size_t done = 0;
+  for (std::size_t root = 0; root < nr; ++root) {
+    const auto& regs = members[root];
+    if (regs.empty()) continue;
+    const auto& amb = cluster_ambiguous[root];
+    done += regs.size();
+    progress.tick(static_cast<double>(done) / static_cast<double>(nr));
+    bool all_dp = std::all_of(regs.begin(), regs.end(), dp_region);
+    std::int64_t combos = 1;
+    for (std::int32_t a : amb) combos = std::min<std::int64_t>(combos * static_cast<std::int64_t>(choices[a].size()), kMaxDesignations + 1);
+    if (!all_dp || combos > kMaxDesignations) {
+      out.hard_faces.push_back(regs);
+      std::vector<std::int32_t> tokens;
+      for (std::int32_t r : regs) tokens.insert(tokens.end(), region_tokens[r].begin(), region_tokens[r].end());
+      for (std::int32_t a : amb) tokens.push_back(ambiguous[a]);
+      out.hard_face_tokens.push_back(std::move(tokens));
+      continue;
+    }
+    if (amb.empty()) {
+      out.dp_value += solve_with(regs[0], {}, &out.triangles);
+      continue;
+    }
+    // Enumerate designations of the cluster's coupled vertices; memoize per (region, subset).
+    ++out.enumerated_clusters;
+    std::unordered_map<std::int64_t, double> memo;
+    std::vector<std::size_t> pick(amb.size(), 0), best_pick;
+    double best = std::numeric_limits<double>::infinity();
+    auto assigned = [&](std::int32_t r, const std::vector<std::size_t>& choice) {
+      std::vector<std::int32_t> extra;
+      std::int64_t mask = 0;
+      for (std::size_t q = 0; q < amb.size(); ++q)
+        if (choices[amb[q]][choice[q]] == r) extra.push_back(ambiguous[amb[q]]), mask |= std::int64_t{1} << q;
+      return std::make_pair(extra, mask);
+    };
+    while (true) {
+      double total = 0;
+      for (std::int32_t r : regs) {
+        auto [extra, mask] = assigned(r, pick);
+        std::int64_t key = (static_cast<std::int64_t>(r) << 13) | mask;
+        auto it = memo.find(key);
+        if (it == memo.end()) it = memo.emplace(key, solve_with(r, extra, nullptr)).first;
+        total += it->second;
+      }
+      if (total < best) best = total, best_pick = pick;
+      std::size_t q = 0;
+      while (q < amb.size() && ++pick[q] == choices[amb[q]].size()) pick[q++] = 0;
+      if (q == amb.size()) break;
+    }
+    for (std::int32_t r : regs) solve_with(r, assigned(r, best_pick).first, &out.triangles);
+    out.dp_value += best;
+  }
+  return out;
+}
+
+}  // namespace optimaltin

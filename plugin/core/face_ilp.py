@@ -1,0 +1,152 @@
+"""Exact integer program for the faces the dynamic programs leave (components inside, or regions
+coupled through shared vertices): HiGHS through ``scipy.optimize.milp``.
+
+HiGHS runs without presolve: with it, scipy 1.10's HiGHS was seen to return an "optimal" point
+with binaries at -1 and 2 (a tiling check rejected it). Every returned point is checked against
+the bounds and, in integers, against the tiling constraints before it is used.
+
+Formulation over the face's order-k triangles (binary ``x_t``):
+
+* each fixed side ``a -> b`` with the face on its left: the triangles on its left sum to 1;
+* each other edge: the triangles on its left and on its right sum to the same value.
+
+That is exact: the triangles' edges contain no input point, so two edges never overlap, and the
+number of chosen triangles covering a point changes across an edge by (left sum - right sum);
+it is 1 next to the boundary and so 1 everywhere: the triangles tile the face, and being empty
+they use every point. Minima add ``y_v >= 1 - sum of X_e`` over the face's non-fixed edges from
+``v`` to a lower vertex (``X_e`` = the triangles on one side of ``e``); length minimizes
+``sum len_e X_e``.
+"""
+import math
+import time
+
+import numpy as np
+from scipy.optimize import Bounds, LinearConstraint, milp
+from scipy.sparse import coo_matrix
+
+#: HiGHS stops at an absolute gap of 1e-6 that scipy cannot change; lengths are scaled so that
+#: the face's boundary measures this much, which keeps that gap below ~1e-9 of the optimum.
+_LENGTH_SCALE = 1e3
+
+
+def solve_face(xy, rank, face, objective, time_limit):
+    """Solve one face. Returns ``(triangles (m, 3), value, optimal, message)``; ``value`` is the
+    face's share of the objective (its counted minima, or the length of its non-fixed edges),
+    recomputed from the triangles returned.
+
+    ``face`` is a dict from the native ``orderk``: ``triangles`` (candidates, CCW),
+    ``fixed_sides`` (directed, face on the left), ``tokens`` (vertices whose local-minimum status
+    this face decides) and ``delaunay`` (a valid fallback triangulation of the face).
+    """
+    tri = face["triangles"]
+    m = len(tri)
+    start = time.monotonic()
+    a = tri.reshape(-1)
+    b = tri[:, [1, 2, 0]].reshape(-1)
+    owner = np.repeat(np.arange(m), 3)
+    lo, hi = np.minimum(a, b), np.maximum(a, b)
+    keys, edge = np.unique(lo.astype(np.int64) * (1 << 32) + hi, return_inverse=True)
+    forward = a < b  # the triangle lies on the left of lo -> hi
+    ne = len(keys)
+    fixed = face["fixed_sides"]
+    fkeys = np.minimum(fixed[:, 0], fixed[:, 1]).astype(np.int64) * (1 << 32) + np.maximum(
+        fixed[:, 0], fixed[:, 1])
+    fidx = np.searchsorted(keys, fkeys)
+    if len(fixed) and (np.any(fidx >= ne) or np.any(keys[np.minimum(fidx, ne - 1)] != fkeys)):
+        raise RuntimeError("a fixed side of an integer-program face has no triangle")
+    fixed_forward = np.zeros(ne, dtype=bool)  # face on the left of lo -> hi
+    fixed_backward = np.zeros(ne, dtype=bool)
+    fixed_forward[fidx[fixed[:, 0] < fixed[:, 1]]] = True
+    fixed_backward[fidx[fixed[:, 0] > fixed[:, 1]]] = True
+    is_fixed = fixed_forward | fixed_backward
+
+    # Rows: 2 per edge -- (left, right) for fixed edges, (left - right) for the others.
+    rows, cols, vals = [], [], []
+    side = np.where(forward, 0, 1)  # 0: triangle left of lo -> hi
+    fixed_tri = is_fixed[edge]
+    rows.append(2 * edge[fixed_tri] + side[fixed_tri])
+    cols.append(owner[fixed_tri])
+    vals.append(np.ones(fixed_tri.sum()))
+    free = ~fixed_tri
+    rows.append(2 * edge[free])
+    cols.append(owner[free])
+    vals.append(np.where(forward[free], 1.0, -1.0))
+    rhs = np.zeros(2 * ne)
+    rhs[0::2] = fixed_forward
+    rhs[1::2] = fixed_backward
+    nvar = m
+    objective_coef = np.zeros(m)
+    integrality = np.ones(m)
+    lower_bounds, upper_bounds = np.zeros(m), np.ones(m)
+    lengths = np.hypot(*(xy[keys % (1 << 32)] - xy[keys >> 32]).T)
+    ends_lo, ends_hi = keys >> 32, keys % (1 << 32)
+    high = np.where(rank[ends_lo] > rank[ends_hi], ends_lo, ends_hi)
+    if objective == 1:
+        perimeter = lengths[is_fixed].sum() or 1.0
+        scale = _LENGTH_SCALE / perimeter
+        # Each free edge is counted once, through its triangles on the left of lo -> hi.
+        use = free & forward
+        np.add.at(objective_coef, owner[use], lengths[edge[use]] * scale)
+    else:
+        tokens = np.unique(face["tokens"])
+        ny = len(tokens)
+        slot = np.searchsorted(tokens, high)
+        is_token = (slot < ny) & (tokens[np.minimum(slot, max(ny - 1, 0))] == high) if ny else \
+            np.zeros(ne, dtype=bool)
+        # y_v + sum x_t >= 1, the sum over the triangles left of lo -> hi of every non-fixed
+        # edge from v down to a lower vertex.
+        use = forward & ~fixed_tri & is_token[edge]
+        extra_rows = (np.concatenate([slot[edge[use]], np.arange(ny)]),
+                      np.concatenate([owner[use], m + np.arange(ny)]))
+        objective_coef = np.concatenate([objective_coef, np.ones(ny)])
+        integrality = np.concatenate([integrality, np.zeros(ny)])
+        lower_bounds = np.concatenate([lower_bounds, np.zeros(ny)])
+        upper_bounds = np.concatenate([upper_bounds, np.ones(ny)])
+        nvar += ny
+    r = np.concatenate(rows)
+    c = np.concatenate(cols)
+    v = np.concatenate(vals)
+    constraints = [LinearConstraint(coo_matrix((v, (r, c)), shape=(2 * ne, nvar)).tocsr(), rhs, rhs)]
+    if objective != 1 and nvar > m:
+        er, ec = extra_rows
+        constraints.append(LinearConstraint(
+            coo_matrix((np.ones(len(er)), (er, ec)), shape=(nvar - m, nvar)).tocsr(), 1.0, np.inf))
+    res = milp(objective_coef, constraints=constraints, integrality=integrality,
+               bounds=Bounds(lower_bounds, upper_bounds),
+               options={"time_limit": float(time_limit), "mip_rel_gap": 0.0, "presolve": False})
+    seconds = time.monotonic() - start
+    if res.x is None:
+        return face["delaunay"], None, False, (
+            f"no integer solution within {time_limit:g} s ({res.message}); kept the Delaunay "
+            "triangulation of this face")
+    x = res.x[:m]
+    if np.any(np.abs(x - np.round(x)) > 1e-6) or x.min() < -1e-6 or x.max() > 1 + 1e-6:
+        raise RuntimeError("integer program returned a point outside the 0/1 bounds")
+    chosen = x > 0.5
+    _verify_tiling(chosen, edge, owner, side, fixed_forward, fixed_backward, is_fixed)
+    used = np.zeros(ne, dtype=bool)
+    used[edge[chosen[owner]]] = True
+    used &= ~is_fixed
+    if objective == 1:
+        value = math.fsum(lengths[used])
+    else:
+        lowered = np.zeros(len(rank), dtype=bool)
+        lowered[high[used]] = True
+        value = int(np.count_nonzero(~lowered[tokens]))
+    optimal = res.status == 0
+    message = (f"solved to proven optimality in {seconds:.2f} s" if optimal else
+               f"time limit {time_limit:g} s reached ({res.message}); best solution found kept, "
+               "optimality not proven")
+    return tri[chosen], value, optimal, message
+
+
+def _verify_tiling(chosen, edge, owner, side, fixed_forward, fixed_backward, is_fixed):
+    """Check the rounded solution against the constraints in integers (proves it a tiling)."""
+    ne = len(is_fixed)
+    use = chosen[owner]
+    count = np.zeros((ne, 2), dtype=np.int64)
+    np.add.at(count, (edge[use], side[use]), 1)
+    ok_fixed = (count[:, 0] == fixed_forward) & (count[:, 1] == fixed_backward)
+    ok_free = count[:, 0] == count[:, 1]
+    if not np.all(np.where(is_fixed, ok_fixed, ok_free)):
+        raise RuntimeError("integer program returned triangles that do not tile the face")

@@ -1,0 +1,158 @@
+"""Provably optimal order-k Delaunay TINs: fewest local minima or least total edge length.
+
+The native core enumerates the order-k triangles, finds the fixed edges and the regions they
+bound, and solves every simply connected region by dynamic programming; the faces it cannot
+(components inside, or regions coupled through shared vertices beyond a small enumeration) are
+solved here by an exact integer program (``face_ilp``). See ``docs/algorithms/orderktin.md``.
+"""
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import _native
+from .errors import CanceledError, InputError
+from .face_ilp import solve_face
+from .points import PointSet, prepare_points
+from .tin import Tin, _call_native
+
+#: Values of the ``OBJECTIVE`` parameter.
+OBJECTIVE_MINIMA, OBJECTIVE_LENGTH = 0, 1
+OBJECTIVES = ("fewest local minima", "least total edge length")
+
+
+@dataclass
+class OrderKReport:
+    """What an order-k run did (the Processing outputs and the log come from here)."""
+
+    k: int
+    objective: int
+    hull_minima: bool
+    value: float = 0.0  #: objective of the result, recomputed from its triangles
+    delaunay_value: float = 0.0  #: the same measure for the Delaunay TIN
+    optimal: bool = True
+    num_polygons: int = 0
+    max_polygon_triangles: int = 0
+    max_polygon_components: int = 0
+    exact_fallback_faces: int = 0
+    faces: list = field(default_factory=list)  #: per integer-program face: size, status
+    stats: dict = field(default_factory=dict)  #: native counts and stage timings
+    seconds: float = 0.0
+
+
+def vertex_rank(z):
+    """Position of each vertex in the (z, index) order that defines "lower"."""
+    order = np.lexsort((np.arange(len(z)), z))
+    rank = np.empty(len(z), dtype=np.int32)
+    rank[order] = np.arange(len(z), dtype=np.int32)
+    return rank
+
+
+def orderk(points, z=None, k=2, objective=OBJECTIVE_MINIMA, hull_minima=False, time_limit=600.0,
+           progress=None, is_canceled=None, log=None):
+    """Optimal order-k Delaunay TIN.
+
+    Parameters
+    ----------
+    points : PointSet, or array_like (n, 2) of x, y (then ``z`` is required)
+    k : int >= 0, the largest number of points allowed strictly inside a triangle's circumcircle
+    objective : OBJECTIVE_MINIMA (fewest local minima) or OBJECTIVE_LENGTH (least total length)
+    hull_minima : bool, count convex hull vertices as local minima too
+    time_limit : float, seconds for each face solved by the integer program
+    progress, is_canceled : callables as in ``delaunay``
+    log : callable(str), optional, receives notes on faces solved by the integer program
+
+    Returns
+    -------
+    Tin with ``optimal`` set only when every face was solved to proven optimality, and
+    ``report`` (an OrderKReport).
+
+    Examples
+    --------
+    >>> tin = orderk([[0, 0], [2, 0], [2, 2], [0, 2], [1, 1.2]], z=[0, 1, 0, 1, 5], k=1)
+    >>> tin.report.value, tin.report.delaunay_value
+    (0.0, 0.0)
+    """
+    start = time.monotonic()
+    if not isinstance(points, PointSet):
+        if z is None:
+            raise InputError("z is required when points are given as an array")
+        points = prepare_points(points, z)
+    k = int(k)
+    if k < 0:
+        raise InputError(f"K must be a non-negative integer, got {k}")
+    if objective not in (OBJECTIVE_MINIMA, OBJECTIVE_LENGTH):
+        raise InputError(f"OBJECTIVE must be 0 or 1, got {objective}")
+    if not time_limit or time_limit <= 0:
+        raise InputError(f"TIME_LIMIT must be positive, got {time_limit}")
+    rank = vertex_rank(points.z)
+
+    def native_progress(fraction):
+        if progress is not None:
+            progress(0.9 * fraction)
+
+    result = _call_native(
+        lambda xy, p, c: _native.orderk(xy, rank, k, objective, bool(hull_minima), p, c),
+        points.xy, progress=native_progress, is_canceled=is_canceled)
+    report = OrderKReport(k=k, objective=objective, hull_minima=bool(hull_minima))
+    sizes, components = result["region_triangles"], result["region_components"]
+    report.num_polygons = len(sizes)
+    report.max_polygon_triangles = int(sizes.max()) if len(sizes) else 0
+    report.max_polygon_components = int(components.max()) if len(components) else 0
+    report.stats = dict(result["stats"])
+
+    pieces = [result["triangles"]]
+    faces = result["hard_faces"]
+    report.exact_fallback_faces = len(faces)
+    face_values = []
+    for number, face in enumerate(faces):
+        if is_canceled is not None and is_canceled():
+            raise CanceledError("canceled")
+        triangles, value, optimal, message = solve_face(points.xy, rank, face, objective,
+                                                        time_limit)
+        face_values.append(value)
+        pieces.append(triangles)
+        report.optimal &= optimal
+        report.faces.append({
+            "regions": face["regions"].tolist(),
+            "delaunay_triangles": len(face["delaunay"]),
+            "candidate_triangles": len(face["triangles"]),
+            "optimal": optimal, "message": message})
+        if log is not None:
+            log(f"face {number + 1}/{len(faces)} ({len(face['delaunay'])} Delaunay triangles, "
+                f"regions {face['regions'].tolist()[:5]}{'...' if len(face['regions']) > 5 else ''}): "
+                f"integer program {message}")
+        if progress is not None:
+            progress(0.9 + 0.1 * (number + 1) / len(faces))
+
+    tin = Tin(points, np.concatenate(pieces), optimal=report.optimal, progress=progress,
+              is_canceled=is_canceled)
+    delaunay = Tin(points, result["dt_triangles"], result["dt_halfedges"])
+    report.value = measure(tin, objective, hull_minima)
+    report.delaunay_value = measure(delaunay, objective, hull_minima)
+    if all(v is not None for v in face_values):
+        _check_dynamic_program(report.value, result["dp_value"] + sum(face_values), objective)
+    tin.report = report
+    tin.delaunay_local_min = delaunay.local_min_with_hull if hull_minima else delaunay.local_min
+    report.seconds = time.monotonic() - start
+    return tin
+
+
+def measure(tin, objective, hull_minima):
+    """The objective of a TIN: number of local minima, or total edge length."""
+    if objective == OBJECTIVE_LENGTH:
+        return math.fsum(tin.edge_lengths)
+    mask = tin.local_min_with_hull if hull_minima else tin.local_min
+    return float(mask.sum())
+
+
+def _check_dynamic_program(value, dp_value, objective):
+    """The value recomputed from the triangles must be the one the dynamic programs optimized."""
+    if objective == OBJECTIVE_MINIMA:
+        same = value == dp_value
+    else:
+        same = math.isclose(value, dp_value, rel_tol=1e-9)
+    if not same:
+        raise RuntimeError(f"internal error: the optimized value {dp_value} differs from the "
+                           f"value of the result {value}")

@@ -1,0 +1,169 @@
+"""The order-k optimizer (optimal_tin.core.orderk) against the independent oracle.
+
+Every instance: the output is a triangulation of the points (exact check), every triangle has
+order <= k (brute force), the reported value equals the value recomputed by the oracle from the
+output, and it equals the oracle's optimum (integer program over all admissible triangles, or
+exhaustive enumeration for n <= 9).
+"""
+import math
+
+import numpy as np
+import pytest
+
+import oracle
+import orderk_oracle as ko
+from optimal_tin.core import CanceledError, InputError, _native
+from optimal_tin.core.orderk import OBJECTIVE_LENGTH, OBJECTIVE_MINIMA, orderk
+
+CASES = (("minima", False), ("minima", True), ("length", False))
+OBJECTIVE = {"minima": OBJECTIVE_MINIMA, "length": OBJECTIVE_LENGTH}
+
+
+def _instances():
+    """(name, xy, z) of many kinds; deterministic."""
+    rng = np.random.default_rng(20261212)
+    out = []
+    for i in range(10):
+        xy = ko.random_points(rng, int(rng.integers(8, 60)))
+        out.append((f"random{i}", xy, rng.integers(0, 6, len(xy)).astype(float)))
+    for i in range(8):
+        xy = ko.grid_points(int(rng.integers(3, 8)), int(rng.integers(3, 7)),
+                            holes=int(rng.integers(0, 4)), rng=rng)
+        out.append((f"grid{i}", xy, rng.integers(0, 4, len(xy)).astype(float)))
+    for i in range(6):
+        xy = ko.cocircular_points(12, centre=bool(i % 2), extra=int(rng.integers(0, 10)), rng=rng)
+        out.append((f"circle{i}", xy, rng.random(len(xy))))
+    for i in range(6):
+        xy = ko.clustered_points(rng, int(rng.integers(15, 60)))
+        out.append((f"clustered{i}", xy, rng.integers(0, 8, len(xy)).astype(float)))
+    for name in ko.terrain_datasets():
+        for i in range(2):
+            xy, z = ko.terrain_window(name, int(rng.integers(20, 60)), rng)
+            out.append((f"{name}{i}", xy, z))
+    return out
+
+
+INSTANCES = _instances()
+
+
+def _check(xy, z, k, objective, hull, tin, reference):
+    oracle.check_triangulation(xy, tin.triangles, require_delaunay=False)
+    assert max(oracle.brute_force_orders(xy, tin.triangles)) <= k
+    recomputed = ko.objective_value(xy, z, tin.triangles, objective, hull_minima=hull)
+    if objective == "minima":
+        assert tin.report.value == recomputed == reference
+    else:
+        assert math.isclose(tin.report.value, recomputed, rel_tol=1e-12)
+        assert math.isclose(tin.report.value, reference, rel_tol=1e-9)
+    assert tin.optimal
+
+
+@pytest.mark.parametrize("name,xy,z", INSTANCES, ids=[i[0] for i in INSTANCES])
+def test_matches_integer_program_oracle(name, xy, z):
+    for k in range(6):
+        for objective, hull in CASES:
+            tin = orderk(xy, z, k=k, objective=OBJECTIVE[objective], hull_minima=hull)
+            reference, _ = ko.ilp_optimum(xy, z, k, objective, hull_minima=hull)
+            _check(xy, z, k, objective, hull, tin, reference)
+
+
+def test_matches_enumeration_of_all_triangulations():
+    rng = np.random.default_rng(9)
+    for trial in range(40):
+        kind = trial % 3
+        if kind == 0:
+            xy = ko.random_points(rng, int(rng.integers(4, 10)))
+        elif kind == 1:
+            xy = ko.grid_points(3, 3, holes=int(rng.integers(0, 2)), rng=rng)
+        else:
+            xy = ko.cocircular_points(8, centre=bool(trial % 2), rng=rng)[:9]
+        z = rng.integers(0, 3, len(xy)).astype(float)
+        for k in range(4):
+            for objective, hull in CASES:
+                tin = orderk(xy, z, k=k, objective=OBJECTIVE[objective], hull_minima=hull)
+                reference, _ = ko.enumerate_optimum(xy, z, k, objective, hull_minima=hull)
+                _check(xy, z, k, objective, hull, tin, reference)
+
+
+def test_candidate_triangles_are_exact_and_complete():
+    """The native enumeration: exact orders, only admissible triangles, and every triangle of an
+    optimal triangulation among them, on degenerate and generic inputs."""
+    rng = np.random.default_rng(3)
+    for name, xy, z in INSTANCES[::2]:
+        for k in (0, 2, 5):
+            s = _native.orderk_structure(np.asarray(xy, float), k)
+            found = {tuple(sorted(t)): o for t, o in
+                     zip(s["candidate_triangles"].tolist(), s["candidate_orders"].tolist())}
+            tris, orders = ko.admissible_triangles(xy, k)
+            admissible = {tuple(sorted(t)): o for t, o in zip(tris.tolist(), orders.tolist())}
+            assert all(admissible.get(t) == o for t, o in found.items()), name
+            for objective in ("minima", "length"):
+                _, best = ko.ilp_optimum(xy, z, k, objective)
+                assert {tuple(sorted(t)) for t in np.asarray(best).tolist()} <= set(found), name
+    del rng
+
+
+def test_order_one_regions_are_triangles_or_quadrilaterals():
+    """Gudmundsson et al.: for k = 1 the fixed edges leave only triangles and quadrilaterals."""
+    rng = np.random.default_rng(5)
+    s = _native.orderk_structure(rng.random((3000, 2)), 1)
+    assert s["region_triangles"].max() == 2
+    assert s["region_components"].max() == 0
+
+
+def test_k0_is_the_best_delaunay_triangulation():
+    rng = np.random.default_rng(11)
+    xy = rng.random((200, 2))
+    z = rng.random(200)
+    tin = orderk(xy, z, k=0)
+    dt = {tuple(sorted(t)) for t in _native.delaunay(xy)[0].tolist()}
+    assert {tuple(sorted(t)) for t in tin.triangles.tolist()} == dt
+    # Degenerate: a grid, where every cell has two Delaunay diagonals.
+    xy = ko.grid_points(6, 5)
+    z = rng.integers(0, 3, len(xy)).astype(float)
+    tin = orderk(xy, z, k=0)
+    assert max(oracle.brute_force_orders(xy, tin.triangles)) == 0
+    assert tin.report.value == ko.ilp_optimum(xy, z, 0, "minima")[0]
+
+
+def test_components_inside_go_to_the_integer_program():
+    """12 cocircular points with their centre, k = 1: no edge is fixed but the hull, so the
+    centre is a component inside the 12-gon and the face goes to the integer program."""
+    xy = ko.cocircular_points(12, centre=True)
+    z = np.arange(len(xy), dtype=float)[::-1].copy()
+    for objective in ("minima", "length"):
+        tin = orderk(xy, z, k=1, objective=OBJECTIVE[objective])
+        assert tin.report.exact_fallback_faces == 1
+        assert tin.report.max_polygon_components == 1
+        reference, _ = ko.ilp_optimum(xy, z, 1, objective)
+        _check(xy, z, 1, objective, False, tin, reference)
+
+
+def test_reports_delaunay_minima_and_never_worse():
+    rng = np.random.default_rng(2)
+    xy = rng.random((400, 2))
+    z = np.sin(6 * xy[:, 0]) + np.cos(5 * xy[:, 1]) + 0.3 * rng.random(400)
+    previous = None
+    for k in range(0, 5):
+        tin = orderk(xy, z, k=k)
+        r = tin.report
+        assert r.value <= r.delaunay_value
+        assert r.delaunay_value == tin.delaunay_local_min.sum()
+        assert r.value == tin.local_min.sum()
+        if previous is not None:
+            assert r.value <= previous  # order-(k-1) triangulations are order-k
+        previous = r.value
+        assert r.num_polygons >= 1 and r.max_polygon_triangles >= 1
+
+
+def test_bad_parameters_and_cancel():
+    xy = np.random.default_rng(0).random((50, 2))
+    with pytest.raises(InputError):
+        orderk(xy, np.zeros(50), k=-1)
+    with pytest.raises(InputError):
+        orderk(xy, np.zeros(50), objective=7)
+    with pytest.raises(InputError):
+        orderk(xy, np.zeros(50), time_limit=0)
+    big = np.random.default_rng(1).random((200000, 2))
+    with pytest.raises(CanceledError):
+        orderk(big, np.zeros(len(big)), k=3, is_canceled=lambda: True)
