@@ -17,7 +17,8 @@ find_package(pybind11 CONFIG REQUIRED)
 file(GLOB CORE_SOURCES CONFIGURE_DEPENDS src/*.cpp)
 add_library(optimaltin_core STATIC ${CORE_SOURCES})
 target_include_directories(optimaltin_core PUBLIC include)
-target_link_libraries(optimaltin_core PUBLIC CGAL::CGAL)
+find_package(Threads REQUIRED)
+target_link_libraries(optimaltin_core PUBLIC CGAL::CGAL Threads::Threads)
 target_compile_options(optimaltin_core PRIVATE -Wall -Wextra)
 
 # The Python module: only conversion, validation and GIL handling.

@@ -5,6 +5,7 @@
 
 #include "callbacks.hpp"
 #include "optimaltin/delaunay.hpp"
+#include "optimaltin/hilbert.hpp"
 #include "optimaltin/orderk.hpp"
 
 namespace {
@@ -14,7 +15,12 @@ double seconds_since(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
 }
 
+// The stages run on the points renumbered along a Hilbert curve (neighbours in the plane are
+// neighbours in memory, which roughly halves the time on unsorted input); every vertex id
+// returned is mapped back to the caller's numbering.
 struct Run {
+  std::vector<std::int32_t> original;  // original id of each renumbered vertex
+  std::vector<optimaltin::Point> points;
   optimaltin::Triangulation dt;
   optimaltin::OrderKCandidates candidates;
   optimaltin::OrderKSubdivision subdivision;
@@ -30,10 +36,19 @@ const optimaltin::Point* checked_points(const PointArray& xy) {
   return points;
 }
 
-void structure(Run& run, const optimaltin::Point* points, std::size_t n, int k,
+std::vector<std::int32_t> to_original(const Run& run, std::vector<std::int32_t> ids) {
+  for (auto& v : ids) v = run.original[v];
+  return ids;
+}
+
+void structure(Run& run, const optimaltin::Point* input, std::size_t n, int k,
                optimaltin::Progress& monitor) {
   auto t0 = Clock::now();
   monitor.set_stage(0.0, 0.1);
+  run.original = optimaltin::hilbert_order(input, n);
+  run.points.resize(n);
+  for (std::size_t i = 0; i < n; ++i) run.points[i] = input[run.original[i]];
+  const optimaltin::Point* points = run.points.data();
   run.dt = optimaltin::delaunay(points, n, monitor);
   run.t_delaunay = seconds_since(t0);
   t0 = Clock::now();
@@ -58,7 +73,7 @@ py::dict structure_dict(const Run& run) {
   out["region_triangles"] = to_numpy(std::move(sizes), {len});
   const auto& c = run.candidates;
   auto nc = static_cast<py::ssize_t>(c.num_triangles());
-  out["candidate_triangles"] = to_numpy(std::vector<std::int32_t>(c.triangles), {nc, 3});
+  out["candidate_triangles"] = to_numpy(to_original(run, c.triangles), {nc, 3});
   out["candidate_orders"] = to_numpy(std::vector<std::int32_t>(c.orders), {nc});
   out["candidate_alive"] = to_numpy(std::vector<std::uint8_t>(s.triangle_alive), {nc});
   out["region_components"] = to_numpy(std::move(components), {len});
@@ -86,15 +101,18 @@ py::dict face_dict(const Run& run, const std::vector<std::int32_t>& regions,
   for (std::size_t t = 0; t < c.num_triangles(); ++t)
     if (s.triangle_alive[t] && in_face[s.triangle_region[t]])
       tri.insert(tri.end(), &c.triangles[3 * t], &c.triangles[3 * t + 3]);
+  tri = to_original(run, std::move(tri));
   for (std::size_t h = 0; h < run.dt.triangles.size(); ++h)
     if (in_face[s.dt_triangle_region[h / 3]] && s.edge_fixed[c.halfedge_edge[h]]) {
       sides.push_back(run.dt.triangles[h]);
       sides.push_back(run.dt.triangles[optimaltin::next_halfedge(static_cast<std::int32_t>(h))]);
     }
+  sides = to_original(run, std::move(sides));
   std::vector<std::int32_t> delaunay;
   for (std::size_t t = 0; t < run.dt.size(); ++t)
     if (in_face[s.dt_triangle_region[t]])
       delaunay.insert(delaunay.end(), &run.dt.triangles[3 * t], &run.dt.triangles[3 * t + 3]);
+  delaunay = to_original(run, std::move(delaunay));
   py::dict face;
   auto nd = static_cast<py::ssize_t>(delaunay.size() / 3);
   face["delaunay"] = to_numpy(std::move(delaunay), {nd, 3});
@@ -102,7 +120,7 @@ py::dict face_dict(const Run& run, const std::vector<std::int32_t>& regions,
   auto nt = static_cast<py::ssize_t>(tri.size() / 3), ns = static_cast<py::ssize_t>(sides.size() / 2);
   face["triangles"] = to_numpy(std::move(tri), {nt, 3});
   face["fixed_sides"] = to_numpy(std::move(sides), {ns, 2});
-  face["tokens"] = to_numpy(std::vector<std::int32_t>(tokens), {static_cast<py::ssize_t>(tokens.size())});
+  face["tokens"] = to_numpy(to_original(run, tokens), {static_cast<py::ssize_t>(tokens.size())});
   return face;
 }
 
@@ -145,8 +163,10 @@ void bind_orderk(py::module_& m) {
           structure(run, points, n, k, monitor);
           auto t0 = Clock::now();
           monitor.set_stage(0.75, 1.0);
+          std::vector<std::int32_t> sorted_rank(n);
+          for (std::size_t i = 0; i < n; ++i) sorted_rank[i] = rank.data()[run.original[i]];
           run.solution = optimaltin::order_k_optimize(
-              points, rank.data(), n, run.dt, run.candidates, run.subdivision,
+              run.points.data(), sorted_rank.data(), n, run.dt, run.candidates, run.subdivision,
               static_cast<optimaltin::OrderKObjective>(objective), hull_minima, monitor);
           run.t_optimize = seconds_since(t0);
         }
@@ -158,10 +178,10 @@ void bind_orderk(py::module_& m) {
           orders.push_back(c.orders[t]);
         }
         auto nt = static_cast<py::ssize_t>(orders.size());
-        out["triangles"] = to_numpy(std::move(tri), {nt, 3});
+        out["triangles"] = to_numpy(to_original(run, std::move(tri)), {nt, 3});
         out["orders"] = to_numpy(std::move(orders), {nt});
         auto m3 = static_cast<py::ssize_t>(run.dt.size());
-        out["dt_triangles"] = to_numpy(std::vector<std::int32_t>(run.dt.triangles), {m3, 3});
+        out["dt_triangles"] = to_numpy(to_original(run, run.dt.triangles), {m3, 3});
         out["dt_halfedges"] = to_numpy(std::vector<std::int32_t>(run.dt.halfedges), {3 * m3});
         out["dp_value"] = run.solution.dp_value;
         py::list faces;

@@ -26,6 +26,7 @@
 // connected through shared edges. So every triangle of every order-k triangulation is found.
 #include <algorithm>
 #include <array>
+#include <thread>
 #include <vector>
 
 #include "optimaltin/edge_map.hpp"
@@ -62,75 +63,72 @@ Adjacency delaunay_adjacency(const Triangulation& dt, std::size_t n) {
   return adj;
 }
 
-class Enumerator {
- public:
-  Enumerator(const Point* points, std::size_t n, const Triangulation& dt, int k)
-      : p_(points), k_(k), adj_(delaunay_adjacency(dt, n)), mark_(n, 0), queued_(n, 0), empty_mark_(n, 0),
-        map_(n * static_cast<std::size_t>(k + 3) * 2) {
-    out_.k = k;
-  }
+// What one edge's sweeps produce: admissible triangles to record and edges to enqueue (each
+// with the third vertex of a triangle through it, the seed of its own sweep).
+struct EdgeResult {
+  std::vector<std::int32_t> triangles, orders;
+  std::vector<std::array<std::int32_t, 3>> edges;
+  void clear() { triangles.clear(), orders.clear(), edges.clear(); }
+};
 
-  OrderKCandidates run(const Triangulation& dt, Progress& progress) {
-    const auto& tri = dt.triangles;
-    const auto& he = dt.halfedges;
-    out_.halfedge_edge.assign(tri.size(), -1);
-    for (std::size_t e = 0; e < tri.size(); ++e) {
-      auto h = static_cast<std::int32_t>(e);
-      if (he[e] >= 0 && he[e] < h) {
-        out_.halfedge_edge[e] = out_.halfedge_edge[he[e]];
-        continue;
-      }
-      std::int32_t id = add_edge(tri[e], tri[next_halfedge(h)], tri[prev_halfedge(h)]);
-      out_.edge_halfedge[id] = h;
-      out_.halfedge_edge[e] = id;
+// The sweeps of one edge. Read-only on the points and the Delaunay graph; one Sweeper per thread.
+class Sweeper {
+ public:
+  Sweeper(const Point* points, const Adjacency& adj, std::size_t n, int k)
+      : p_(points), adj_(adj), k_(k), mark_(n, 0), outside_(n, 0), queued_(n, 0),
+        empty_mark_(n, 0) {}
+
+  // Appends to `out` the admissible triangles on both sides of a-b and the edges to go on with.
+  void process(std::int32_t a, std::int32_t b, std::int32_t seed, EdgeResult& out) {
+    closed_disk(a, b, seed);
+    sweep(a, b, right_, right_before_);
+    sweep(b, a, left_, left_before_);
+    std::size_t triangles = out.orders.size(), edges = out.edges.size();
+    int right = emit(a, b, right_, right_before_, left_, out);
+    int left = emit(b, a, left_, left_before_, right_, out);
+    // An edge is in a triangulation only with a triangle on each side (a hull edge has nothing
+    // outside, and finds nothing there): without one, nothing found here can be used, so the
+    // search does not go on from it.
+    bool hull = right == 0 ? right_.empty() : left == 0 ? left_.empty() : false;
+    if ((right == 0 || left == 0) && !hull) {
+      out.triangles.resize(3 * triangles);
+      out.orders.resize(triangles);
+      out.edges.resize(edges);
     }
-    for (std::size_t i = 0; i < seed_.size(); ++i) {
-      process(static_cast<std::int32_t>(i));
-      progress.tick(static_cast<double>(i) / static_cast<double>(seed_.size()));
-    }
-    return std::move(out_);
   }
 
  private:
   // Exact pencil order for the right side of a -> b: is t_p < t_q (p strictly inside C(a, b, q))?
   bool earlier(std::int32_t a, std::int32_t b, std::int32_t p, std::int32_t q) const {
-    return incircle(p_[b], p_[a], p_[q], p_[p]) > 0;
+    return incircle_filtered(p_[b], p_[a], p_[q], p_[p]) > 0;
   }
   bool same_time(std::int32_t a, std::int32_t b, std::int32_t p, std::int32_t q) const {
-    return incircle(p_[b], p_[a], p_[q], p_[p]) == 0;
+    return incircle_filtered(p_[b], p_[a], p_[q], p_[p]) == 0;
   }
   bool right_of(std::int32_t a, std::int32_t b, std::int32_t p) const {
-    return orient(p_[a], p_[b], p_[p]) < 0;
+    return orient_filtered(p_[a], p_[b], p_[p]) < 0;
   }
 
-  std::int32_t add_edge(std::int32_t a, std::int32_t b, std::int32_t apex) {
-    auto id = static_cast<std::int32_t>(seed_.size());
-    if (map_.insert(a, b, id) != id) return -1;
-    out_.edges.push_back(std::min(a, b));
-    out_.edges.push_back(std::max(a, b));
-    out_.edge_halfedge.push_back(-1);
-    seed_.push_back(apex);
-    return id;
-  }
-
-  std::int32_t directed(std::int32_t a, std::int32_t b) const {
-    std::int32_t e = map_.find(a, b);
-    return 2 * e + (a < b ? 0 : 1);
-  }
-
-  // The points inside or on the circle through a, b, w (a Delaunay walk restricted to the disk).
+  // The points inside or on the circle through a, b, w (a Delaunay walk restricted to the disk),
+  // and the Delaunay neighbours of the disk outside it (where both sweeps start).
   void closed_disk(std::int32_t a, std::int32_t b, std::int32_t w) {
     ++stamp_;
     disk_.clear();
+    frontier_.clear();
     const Point *c0 = &p_[a], *c1 = &p_[b], *c2 = &p_[w];
-    if (orient(*c0, *c1, *c2) < 0) std::swap(c1, c2);
+    if (orient_filtered(*c0, *c1, *c2) < 0) std::swap(c1, c2);
     for (std::int32_t v : {a, b, w}) mark_[v] = stamp_, disk_.push_back(v);
     for (std::size_t i = 0; i < disk_.size(); ++i)
-      for (const std::int32_t* q = adj_.begin(disk_[i]); q != adj_.end(disk_[i]); ++q)
-        if (mark_[*q] != stamp_ && incircle(*c0, *c1, *c2, p_[*q]) >= 0) {
+      for (const std::int32_t* q = adj_.begin(disk_[i]); q != adj_.end(disk_[i]); ++q) {
+        if (mark_[*q] == stamp_ || outside_[*q] == stamp_) continue;
+        if (incircle_filtered(*c0, *c1, *c2, p_[*q]) >= 0) {
           mark_[*q] = stamp_;
           disk_.push_back(*q);
+        } else {
+          outside_[*q] = stamp_;
+          frontier_.push_back(*q);
         }
+      }
   }
 
   // The right side of a -> b in pencil order, up to the first group with more than k points
@@ -149,15 +147,12 @@ class Enumerator {
     ++queue_stamp_;
     heap_.clear();
     auto later = [&](std::int32_t p, std::int32_t q) { return earlier(a, b, q, p); };
-    auto push_neighbours = [&](std::int32_t v) {
-      for (const std::int32_t* q = adj_.begin(v); q != adj_.end(v); ++q)
-        if (mark_[*q] != stamp_ && queued_[*q] != queue_stamp_ && right_of(a, b, *q)) {
-          queued_[*q] = queue_stamp_;
-          heap_.push_back(*q);
-          std::push_heap(heap_.begin(), heap_.end(), later);
-        }
-    };
-    for (std::int32_t v : disk_) push_neighbours(v);
+    for (std::int32_t v : frontier_)
+      if (right_of(a, b, v)) {
+        queued_[v] = queue_stamp_;
+        heap_.push_back(v);
+      }
+    std::make_heap(heap_.begin(), heap_.end(), later);
     while (!heap_.empty()) {
       std::int32_t p = heap_.front();
       int count = !list.empty() && same_time(a, b, p, list.back())
@@ -169,7 +164,12 @@ class Enumerator {
       mark_[p] = stamp_;
       list.push_back(p);
       before.push_back(count);
-      push_neighbours(p);
+      for (const std::int32_t* q = adj_.begin(p); q != adj_.end(p); ++q)
+        if (mark_[*q] != stamp_ && queued_[*q] != queue_stamp_ && right_of(a, b, *q)) {
+          queued_[*q] = queue_stamp_;
+          heap_.push_back(*q);
+          std::push_heap(heap_.begin(), heap_.end(), later);
+        }
     }
   }
 
@@ -178,10 +178,10 @@ class Enumerator {
   void empty_triangles(std::int32_t a, std::int32_t b, const std::vector<std::int32_t>& list) {
     order_.assign(list.begin(), list.end());
     auto smaller_at_b = [&](std::int32_t p, std::int32_t q) {
-      return orient(p_[b], p_[p], p_[q]) > 0;
+      return orient_filtered(p_[b], p_[p], p_[q]) > 0;
     };
     std::sort(order_.begin(), order_.end(), [&](std::int32_t p, std::int32_t q) {
-      int s = orient(p_[a], p_[p], p_[q]);
+      int s = orient_filtered(p_[a], p_[p], p_[q]);
       return s < 0 || (s == 0 && smaller_at_b(p, q));
     });
     ++empty_stamp_;
@@ -194,67 +194,128 @@ class Enumerator {
   }
 
   // Admissible triangles on the right of a -> b; `other` is the sweep of b -> a.
-  void emit(std::int32_t a, std::int32_t b, const std::vector<std::int32_t>& list,
-            const std::vector<std::int32_t>& before, const std::vector<std::int32_t>& other) {
+  // Returns how many there are.
+  int emit(std::int32_t a, std::int32_t b, const std::vector<std::int32_t>& list,
+           const std::vector<std::int32_t>& before, const std::vector<std::int32_t>& other,
+           EdgeResult& out) {
+    int found = 0;
     empty_triangles(a, b, list);
     std::size_t inside = other.size();  // prefix of `other` strictly inside C(a, b, r)
     for (std::size_t i = 0; i < list.size(); ++i) {
       std::int32_t r = list[i];
-      while (inside > 0 && incircle(p_[b], p_[a], p_[r], p_[other[inside - 1]]) <= 0) --inside;
+      while (inside > 0 &&
+             incircle_filtered(p_[b], p_[a], p_[r], p_[other[inside - 1]]) <= 0)
+        --inside;
       int order = before[i] + static_cast<int>(inside);
       if (order > k_ || empty_mark_[r] != empty_stamp_) continue;
+      ++found;
       // Counter-clockwise (b, a, r); record once, from the edge of its two smaller vertices.
-      new_edges_.push_back({a, r, b});
-      new_edges_.push_back({r, b, a});
+      out.edges.push_back({a, r, b});
+      out.edges.push_back({r, b, a});
       if (r > a && r > b) {
-        out_.triangles.insert(out_.triangles.end(), {b, a, r});
-        out_.orders.push_back(order);
+        out.triangles.insert(out.triangles.end(), {b, a, r});
+        out.orders.push_back(order);
       }
     }
+    return found;
   }
 
-  void process(std::int32_t id) {
-    std::int32_t a = out_.edges[2 * id], b = out_.edges[2 * id + 1];
-    closed_disk(a, b, seed_[id]);
-    sweep(a, b, right_, right_before_);
-    sweep(b, a, left_, left_before_);
-    new_edges_.clear();
-    emit(a, b, right_, right_before_, left_);
-    emit(b, a, left_, left_before_, right_);
-    for (const auto& e : new_edges_) add_edge(e[0], e[1], e[2]);
-  }
+  const Point* p_;
+  const Adjacency& adj_;
+  int k_;
+  std::vector<std::uint32_t> mark_, outside_, queued_, empty_mark_;
+  std::uint32_t stamp_ = 0, queue_stamp_ = 0, empty_stamp_ = 0;
+  std::vector<std::int32_t> disk_, frontier_, heap_, order_, right_, right_before_, left_,
+      left_before_;
+};
 
+// The closure over edges, in rounds: the pending edges are swept in parallel chunks, then their
+// results are merged in edge order (so the output does not depend on the thread count).
+class Enumerator {
  public:
-  // Directed edge ids of the recorded triangles' sides (after run()).
-  void finish(OrderKCandidates& c) const {
-    c.triangle_edges.resize(c.triangles.size());
-    for (std::size_t t = 0; t < c.num_triangles(); ++t)
-      for (int i = 0; i < 3; ++i)
-        c.triangle_edges[3 * t + i] =
-            directed(c.triangles[3 * t + i], c.triangles[3 * t + (i + 1) % 3]);
+  Enumerator(const Point* points, std::size_t n, const Triangulation& dt, int k, int threads)
+      : adj_(delaunay_adjacency(dt, n)), map_(n, static_cast<std::size_t>(k + 2)) {
+    out_.k = k;
+    for (int t = 0; t < std::max(1, threads); ++t) sweepers_.emplace_back(points, adj_, n, k);
+  }
+
+  OrderKCandidates run(const Triangulation& dt, Progress& progress) {
+    const auto& tri = dt.triangles;
+    const auto& he = dt.halfedges;
+    out_.halfedge_edge.assign(tri.size(), -1);
+    for (std::size_t e = 0; e < tri.size(); ++e) {
+      auto h = static_cast<std::int32_t>(e);
+      if (he[e] >= 0 && he[e] < h) {
+        out_.halfedge_edge[e] = out_.halfedge_edge[he[e]];
+        continue;
+      }
+      std::int32_t id = add_edge(tri[e], tri[next_halfedge(h)], tri[prev_halfedge(h)]);
+      out_.edge_halfedge[id] = h;
+      out_.halfedge_edge[e] = id;
+    }
+    constexpr std::size_t kChunk = 1 << 14;
+    std::size_t threads = sweepers_.size();
+    std::vector<EdgeResult> results(threads);
+    for (std::size_t begin = 0; begin < seed_.size();) {
+      std::size_t end = std::min(seed_.size(), begin + kChunk * threads);
+      std::size_t per = (end - begin + threads - 1) / threads;
+      auto work = [&](std::size_t t) {
+        results[t].clear();
+        std::size_t lo = begin + t * per, hi = std::min(end, lo + per);
+        for (std::size_t i = lo; i < hi; ++i)
+          sweepers_[t].process(out_.edges[2 * i], out_.edges[2 * i + 1], seed_[i], results[t]);
+      };
+      std::vector<std::thread> pool;
+      for (std::size_t t = 1; t < threads; ++t) pool.emplace_back(work, t);
+      work(0);
+      for (auto& th : pool) th.join();
+      for (const auto& r : results) {
+        out_.triangles.insert(out_.triangles.end(), r.triangles.begin(), r.triangles.end());
+        out_.orders.insert(out_.orders.end(), r.orders.begin(), r.orders.end());
+        for (const auto& e : r.edges) add_edge(e[0], e[1], e[2]);
+      }
+      begin = end;
+      progress.report(static_cast<double>(begin) / static_cast<double>(seed_.size()));
+    }
+    finish(out_);
+    return std::move(out_);
   }
 
  private:
-  const Point* p_;
-  int k_;
+  std::int32_t add_edge(std::int32_t a, std::int32_t b, std::int32_t apex) {
+    auto id = static_cast<std::int32_t>(seed_.size());
+    if (map_.insert(a, b, id) != id) return -1;
+    out_.edges.push_back(std::min(a, b));
+    out_.edges.push_back(std::max(a, b));
+    out_.edge_halfedge.push_back(-1);
+    seed_.push_back(apex);
+    return id;
+  }
+
+  // Directed edge ids of the recorded triangles' sides.
+  void finish(OrderKCandidates& c) const {
+    c.triangle_edges.resize(c.triangles.size());
+    for (std::size_t t = 0; t < c.num_triangles(); ++t)
+      for (int i = 0; i < 3; ++i) {
+        std::int32_t a = c.triangles[3 * t + i], b = c.triangles[3 * t + (i + 1) % 3];
+        c.triangle_edges[3 * t + i] = 2 * map_.find(a, b) + (a < b ? 0 : 1);
+      }
+  }
+
   Adjacency adj_;
-  std::vector<std::uint32_t> mark_, queued_, empty_mark_;
-  std::uint32_t stamp_ = 0, queue_stamp_ = 0, empty_stamp_ = 0;
   EdgeMap map_;
   OrderKCandidates out_;
   std::vector<std::int32_t> seed_;
-  std::vector<std::int32_t> disk_, heap_, order_, right_, right_before_, left_, left_before_;
-  std::vector<std::array<std::int32_t, 3>> new_edges_;
+  std::vector<Sweeper> sweepers_;
 };
 
 }  // namespace
 
 OrderKCandidates order_k_candidates(const Point* points, std::size_t n, const Triangulation& dt,
-                                    int k, Progress& progress) {
-  Enumerator enumerator(points, n, dt, k);
-  OrderKCandidates c = enumerator.run(dt, progress);
-  enumerator.finish(c);
-  return c;
+                                    int k, Progress& progress, int threads) {
+  if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  Enumerator enumerator(points, n, dt, k, threads);
+  return enumerator.run(dt, progress);
 }
 
 }  // namespace optimaltin

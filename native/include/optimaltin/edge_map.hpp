@@ -1,5 +1,7 @@
-// Hash map from an undirected edge {a, b} to an id: open addressing with linear probing, the
-// table kept at most half full (the paper's perfect hashing plays the same role: O(1) lookups).
+// Hash map from an undirected edge {a, b} to an id: open addressing with linear probing, kept at
+// most about 2/3 full (the paper's perfect hashing plays the same role: O(1) lookups).
+// The home slot of {a, b}, a < b, is in a block of slots owned by a, so the edges of nearby
+// vertices share cache lines when the vertices are numbered along a space-filling curve.
 #pragma once
 
 #include <cstdint>
@@ -9,7 +11,12 @@ namespace optimaltin {
 
 class EdgeMap {
  public:
-  explicit EdgeMap(std::size_t expected = 16) { rehash(expected * 2); }
+  // `vertices`: the largest vertex id + 1; `per_vertex`: expected edges per vertex.
+  explicit EdgeMap(std::size_t vertices, std::size_t per_vertex = 8) : vertices_(vertices) {
+    std::size_t block = 1;
+    while (block < per_vertex * 3 / 2) block <<= 1;
+    rehash(block);
+  }
 
   // The id stored for {a, b}, or -1.
   std::int32_t find(std::int32_t a, std::int32_t b) const {
@@ -22,7 +29,7 @@ class EdgeMap {
 
   // Stores {a, b} -> id unless present; returns the id now stored.
   std::int32_t insert(std::int32_t a, std::int32_t b, std::int32_t id) {
-    if (2 * (size_ + 1) > keys_.size()) rehash(keys_.size() * 2);
+    if (3 * (size_ + 1) > 2 * keys_.size()) rehash(block_ * 2);
     std::uint64_t key = pack(a, b);
     for (std::size_t i = slot(key);; i = (i + 1) & mask_) {
       if (keys_[i] == key) return values_[i];
@@ -43,18 +50,19 @@ class EdgeMap {
            static_cast<std::uint32_t>(b);
   }
   std::size_t slot(std::uint64_t key) const {
-    return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> shift_);
+    std::size_t owner = static_cast<std::size_t>(key >> 32);
+    std::size_t within = static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> 40) & (block_ - 1);
+    return (owner * block_ + within) & mask_;
   }
-  void rehash(std::size_t want) {
+  void rehash(std::size_t block) {
     std::size_t capacity = 16;
-    int bits = 4;
-    while (capacity < want) capacity <<= 1, ++bits;
+    while (capacity < vertices_ * block) capacity <<= 1;
+    block_ = block;
     std::vector<std::uint64_t> old_keys(capacity, kEmpty);
     std::vector<std::int32_t> old_values(capacity);
     old_keys.swap(keys_);
     old_values.swap(values_);
     mask_ = capacity - 1;
-    shift_ = 64 - bits;
     size_ = 0;
     for (std::size_t i = 0; i < old_keys.size(); ++i)
       if (old_keys[i] != kEmpty) {
@@ -68,8 +76,7 @@ class EdgeMap {
 
   std::vector<std::uint64_t> keys_;
   std::vector<std::int32_t> values_;
-  std::size_t mask_ = 0, size_ = 0;
-  int shift_ = 60;
+  std::size_t vertices_, block_ = 1, mask_ = 0, size_ = 0;
 };
 
 }  // namespace optimaltin

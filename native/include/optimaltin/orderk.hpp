@@ -39,8 +39,9 @@ struct OrderKCandidates {
   std::size_t num_triangles() const { return orders.size(); }
 };
 
+// threads: parallel sweeps (0 = all cores); the result is the same for any number.
 OrderKCandidates order_k_candidates(const Point* points, std::size_t n, const Triangulation& dt,
-                                    int k, Progress& progress);
+                                    int k, Progress& progress, int threads = 0);
 
 struct OrderKSubdivision {
   std::vector<std::uint8_t> edge_alive, triangle_alive;

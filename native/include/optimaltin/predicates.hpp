@@ -7,6 +7,8 @@
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 
+#include <cmath>
+
 namespace optimaltin {
 
 struct Point {
@@ -51,6 +53,39 @@ inline int incircle_perturbed(const Point& a, const Point& b, const Point& c, co
   if (top == &a) return orient(d, b, c);
   if (top == &b) return orient(a, d, c);
   return orient(a, b, d);
+}
+
+// The same signs with a floating-point filter in front (Shewchuk's a-priori error bounds
+// "A" on the permanent, valid while nothing over- or underflows, which the range test ensures);
+// what the filter cannot decide goes to the exact predicates above. For loops that evaluate
+// millions of predicates on small neighbourhoods (the order-k enumeration).
+inline int orient_filtered(const Point& a, const Point& b, const Point& c) {
+  double l = (b.x - a.x) * (c.y - a.y), r = (b.y - a.y) * (c.x - a.x);
+  double det = l - r, permanent = std::fabs(l) + std::fabs(r);
+  double bound = 3.3306690738754716e-16 * permanent;
+  if (permanent > 1e-250 && permanent < 1e250) {
+    if (det > bound) return 1;
+    if (-det > bound) return -1;
+  }
+  return orient(a, b, c);
+}
+
+inline int incircle_filtered(const Point& a, const Point& b, const Point& c, const Point& d) {
+  double adx = a.x - d.x, ady = a.y - d.y, bdx = b.x - d.x, bdy = b.y - d.y;
+  double cdx = c.x - d.x, cdy = c.y - d.y;
+  double bc = bdx * cdy - cdx * bdy, ca = cdx * ady - adx * cdy, ab = adx * bdy - bdx * ady;
+  double alift = adx * adx + ady * ady, blift = bdx * bdx + bdy * bdy;
+  double clift = cdx * cdx + cdy * cdy;
+  double det = alift * bc + blift * ca + clift * ab;
+  double permanent = (std::fabs(bdx * cdy) + std::fabs(cdx * bdy)) * alift +
+                     (std::fabs(cdx * ady) + std::fabs(adx * cdy)) * blift +
+                     (std::fabs(adx * bdy) + std::fabs(bdx * ady)) * clift;
+  double bound = 1.1102230246251577e-15 * permanent;
+  if (permanent > 1e-250 && permanent < 1e250) {
+    if (det > bound) return 1;
+    if (-det > bound) return -1;
+  }
+  return incircle(a, b, c, d);
 }
 
 // True when c lies strictly between a and b, given that a, b, c are collinear.
