@@ -90,38 +90,47 @@ py::dict structure_dict(const Run& run) {
   return out;
 }
 
-// Triangles, fixed sides (face on the left) and counted vertices of one integer-program face.
-py::dict face_dict(const Run& run, const std::vector<std::int32_t>& regions,
-                   const std::vector<std::int32_t>& tokens) {
+// Per integer-program face: its candidate triangles, fixed sides (face on the left), counted
+// vertices and Delaunay triangles (a valid fallback), gathered in one pass over the arrays.
+py::list face_dicts(const Run& run) {
   const auto& c = run.candidates;
   const auto& s = run.subdivision;
-  std::vector<std::uint8_t> in_face(s.regions.size(), 0);
-  for (std::int32_t r : regions) in_face[r] = 1;
-  std::vector<std::int32_t> tri, sides;
+  const auto& faces = run.solution.hard_faces;
+  std::vector<std::int32_t> face_of(s.regions.size(), -1);
+  for (std::size_t f = 0; f < faces.size(); ++f)
+    for (std::int32_t r : faces[f]) face_of[r] = static_cast<std::int32_t>(f);
+  std::vector<std::vector<std::int32_t>> tri(faces.size()), sides(faces.size()),
+      delaunay(faces.size());
   for (std::size_t t = 0; t < c.num_triangles(); ++t)
-    if (s.triangle_alive[t] && in_face[s.triangle_region[t]])
-      tri.insert(tri.end(), &c.triangles[3 * t], &c.triangles[3 * t + 3]);
-  tri = to_original(run, std::move(tri));
-  for (std::size_t h = 0; h < run.dt.triangles.size(); ++h)
-    if (in_face[s.dt_triangle_region[h / 3]] && s.edge_fixed[c.halfedge_edge[h]]) {
-      sides.push_back(run.dt.triangles[h]);
-      sides.push_back(run.dt.triangles[optimaltin::next_halfedge(static_cast<std::int32_t>(h))]);
+    if (s.triangle_alive[t] && face_of[s.triangle_region[t]] >= 0)
+      tri[face_of[s.triangle_region[t]]].insert(tri[face_of[s.triangle_region[t]]].end(),
+                                                &c.triangles[3 * t], &c.triangles[3 * t + 3]);
+  for (std::size_t h = 0; h < run.dt.triangles.size(); ++h) {
+    std::int32_t f = face_of[s.dt_triangle_region[h / 3]];
+    if (f < 0) continue;
+    if (h % 3 == 0)
+      delaunay[f].insert(delaunay[f].end(), &run.dt.triangles[h], &run.dt.triangles[h + 3]);
+    if (s.edge_fixed[c.halfedge_edge[h]]) {
+      sides[f].push_back(run.dt.triangles[h]);
+      sides[f].push_back(run.dt.triangles[optimaltin::next_halfedge(static_cast<std::int32_t>(h))]);
     }
-  sides = to_original(run, std::move(sides));
-  std::vector<std::int32_t> delaunay;
-  for (std::size_t t = 0; t < run.dt.size(); ++t)
-    if (in_face[s.dt_triangle_region[t]])
-      delaunay.insert(delaunay.end(), &run.dt.triangles[3 * t], &run.dt.triangles[3 * t + 3]);
-  delaunay = to_original(run, std::move(delaunay));
-  py::dict face;
-  auto nd = static_cast<py::ssize_t>(delaunay.size() / 3);
-  face["delaunay"] = to_numpy(std::move(delaunay), {nd, 3});
-  face["regions"] = to_numpy(std::vector<std::int32_t>(regions), {static_cast<py::ssize_t>(regions.size())});
-  auto nt = static_cast<py::ssize_t>(tri.size() / 3), ns = static_cast<py::ssize_t>(sides.size() / 2);
-  face["triangles"] = to_numpy(std::move(tri), {nt, 3});
-  face["fixed_sides"] = to_numpy(std::move(sides), {ns, 2});
-  face["tokens"] = to_numpy(to_original(run, tokens), {static_cast<py::ssize_t>(tokens.size())});
-  return face;
+  }
+  py::list out;
+  for (std::size_t f = 0; f < faces.size(); ++f) {
+    const auto& tokens = run.solution.hard_face_tokens[f];
+    auto nt = static_cast<py::ssize_t>(tri[f].size() / 3);
+    auto ns = static_cast<py::ssize_t>(sides[f].size() / 2);
+    auto nd = static_cast<py::ssize_t>(delaunay[f].size() / 3);
+    py::dict face;
+    face["regions"] = to_numpy(std::vector<std::int32_t>(faces[f]),
+                               {static_cast<py::ssize_t>(faces[f].size())});
+    face["triangles"] = to_numpy(to_original(run, std::move(tri[f])), {nt, 3});
+    face["fixed_sides"] = to_numpy(to_original(run, std::move(sides[f])), {ns, 2});
+    face["delaunay"] = to_numpy(to_original(run, std::move(delaunay[f])), {nd, 3});
+    face["tokens"] = to_numpy(to_original(run, tokens), {static_cast<py::ssize_t>(tokens.size())});
+    out.append(face);
+  }
+  return out;
 }
 
 }  // namespace
@@ -184,10 +193,7 @@ void bind_orderk(py::module_& m) {
         out["dt_triangles"] = to_numpy(to_original(run, run.dt.triangles), {m3, 3});
         out["dt_halfedges"] = to_numpy(std::vector<std::int32_t>(run.dt.halfedges), {3 * m3});
         out["dp_value"] = run.solution.dp_value;
-        py::list faces;
-        for (std::size_t f = 0; f < run.solution.hard_faces.size(); ++f)
-          faces.append(face_dict(run, run.solution.hard_faces[f], run.solution.hard_face_tokens[f]));
-        out["hard_faces"] = faces;
+        out["hard_faces"] = face_dicts(run);
         py::dict stats = out["stats"];
         stats["coupled_vertices"] = run.solution.coupled_vertices;
         stats["enumerated_clusters"] = run.solution.enumerated_clusters;
