@@ -1,6 +1,7 @@
 """Processing algorithms of the ``optimaltin`` provider, one module each."""
 from .delaunay_tin import DelaunayTinAlgorithm
+from .orderk_tin import OrderKTinAlgorithm
 from .tin_statistics import TinStatisticsAlgorithm
 
 #: The provider's algorithms, in toolbox order.
-ALGORITHMS = (DelaunayTinAlgorithm, TinStatisticsAlgorithm)
+ALGORITHMS = (DelaunayTinAlgorithm, OrderKTinAlgorithm, TinStatisticsAlgorithm)

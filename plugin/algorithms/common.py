@@ -1,17 +1,19 @@
 """What every Optimal TIN algorithm shares: parameters, input reading, outputs, writing.
 
-An algorithm that makes a TIN from points is "parameters + one façade call + common writing";
-an optimizer would look like this (``core.order_k`` stands for its façade entry point):
+An algorithm that makes a TIN from points is "parameters + one façade call + common writing"
+(orderk_tin.py is the model):
 
     class OrderKTinAlgorithm(PointTinAlgorithm):
-        ALGORITHM_ID, DISPLAY_NAME, HELP = "orderktin", "Order-k TIN", "..."
+        ALGORITHM_ID, DISPLAY_NAME, HELP = "orderktin", "Optimal order-k TIN", "..."
 
         def initExtraParameters(self):
             self.addParameter(QgsProcessingParameterNumber(K, ...))
 
         def triangulate(self, points, parameters, context, feedback):
             k = self.parameterAsInt(parameters, K, context)
-            return core.order_k(points, k, **callbacks(feedback))
+            return core.orderk(points, k=k, **callbacks(feedback))
+
+Own results are declared in ``initExtraOutputs`` and returned by ``extraResults(tin)``.
 
 The base class reads and validates INPUT/Z_FIELD/DUPLICATES into a ``core.PointSet``, calls the
 hook, computes every measure, and only then writes: GeoPackage destinations in one all-or-nothing
@@ -544,9 +546,17 @@ class PointTinAlgorithm(TinAlgorithmBase):
             OUTPUT_MESH, "Mesh", fileFilter="2DM (*.2dm);;UGRID (*.nc)", optional=True,
             createByDefault=False))
         self.addSummaryOutputs()
+        self.initExtraOutputs()
 
     def initExtraParameters(self):  # noqa: N802
         """Hook: add the algorithm's own parameters (between DUPLICATES and the outputs)."""
+
+    def initExtraOutputs(self):  # noqa: N802
+        """Hook: declare the algorithm's own results (after the common ones)."""
+
+    def extraResults(self, tin):  # noqa: N802
+        """Hook: values of the outputs declared in :meth:`initExtraOutputs`."""
+        return {}
 
     def triangulate(self, points, parameters, context, feedback):
         """Hook: one façade call returning a ``core.Tin``; pass ``**callbacks(feedback)``."""
@@ -588,4 +598,5 @@ class PointTinAlgorithm(TinAlgorithmBase):
         results = self.writeOutputs(plans, layers, crs, parameters, context, steps, mesh=mesh)
         steps.setProgress(100)
         results.update(summary)
+        results.update(self.extraResults(tin))
         return results

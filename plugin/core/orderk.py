@@ -31,6 +31,7 @@ class OrderKReport:
     hull_minima: bool
     value: float = 0.0  #: objective of the result, recomputed from its triangles
     delaunay_value: float = 0.0  #: the same measure for the Delaunay TIN
+    delaunay_local_minima: int = 0  #: local minima of the Delaunay TIN (hull per hull_minima)
     optimal: bool = True
     num_polygons: int = 0
     max_polygon_triangles: int = 0
@@ -59,7 +60,7 @@ def orderk(points, z=None, k=2, objective=OBJECTIVE_MINIMA, hull_minima=False, t
     k : int >= 0, the largest number of points allowed strictly inside a triangle's circumcircle
     objective : OBJECTIVE_MINIMA (fewest local minima) or OBJECTIVE_LENGTH (least total length)
     hull_minima : bool, count convex hull vertices as local minima too
-    time_limit : float, seconds for each face solved by the integer program
+    time_limit : float, seconds for all the faces solved by the integer program together
     progress, is_canceled : callables as in ``delaunay``
     log : callable(str), optional, receives notes on faces solved by the integer program
 
@@ -106,11 +107,17 @@ def orderk(points, z=None, k=2, objective=OBJECTIVE_MINIMA, hull_minima=False, t
     faces = result["hard_faces"]
     report.exact_fallback_faces = len(faces)
     face_values = []
+    deadline = time.monotonic() + time_limit
     for number, face in enumerate(faces):
         if is_canceled is not None and is_canceled():
             raise CanceledError("canceled")
-        triangles, value, optimal, message = solve_face(points.xy, rank, face, objective,
-                                                        time_limit)
+        remaining = deadline - time.monotonic()
+        if remaining > 0:
+            triangles, value, optimal, message = solve_face(points.xy, rank, face, objective,
+                                                            remaining)
+        else:
+            triangles, value, optimal = face["delaunay"], None, False
+            message = "not attempted: TIME_LIMIT used up; kept the Delaunay triangulation"
         face_values.append(value)
         pieces.append(triangles)
         report.optimal &= optimal
@@ -135,6 +142,7 @@ def orderk(points, z=None, k=2, objective=OBJECTIVE_MINIMA, hull_minima=False, t
         _check_dynamic_program(report.value, result["dp_value"] + sum(face_values), objective)
     tin.report = report
     tin.delaunay_local_min = delaunay.local_min_with_hull if hull_minima else delaunay.local_min
+    report.delaunay_local_minima = int(tin.delaunay_local_min.sum())
     report.seconds = time.monotonic() - start
     return tin
 

@@ -1,0 +1,106 @@
+"""optimaltin:orderktin — the provably optimal order-k Delaunay TIN (fewest pits or shortest)."""
+from qgis.core import (QgsProcessingOutputBoolean, QgsProcessingOutputNumber,
+                       QgsProcessingParameterBoolean, QgsProcessingParameterEnum,
+                       QgsProcessingParameterNumber)
+
+from .common import HELP_DEFINITIONS, HELP_OUTPUTS, HELP_POINT_INPUT, PointTinAlgorithm, callbacks, core
+
+K = "K"
+OBJECTIVE = "OBJECTIVE"
+HULL_MINIMA = "HULL_MINIMA"
+TIME_LIMIT = "TIME_LIMIT"
+
+OBJECTIVE_OPTIONS = ("Fewest local minima", "Least total edge length")
+
+EXTRA_OUTPUTS = (
+    ("DELAUNAY_LOCAL_MINIMA", "Local minima of the Delaunay TIN (same hull rule as the objective)",
+     QgsProcessingOutputNumber),
+    ("NUM_POLYGONS", "Polygons bounded by fixed edges", QgsProcessingOutputNumber),
+    ("MAX_POLYGON_TRIANGLES", "Largest polygon, in Delaunay triangles", QgsProcessingOutputNumber),
+    ("EXACT_FALLBACK_FACES", "Faces solved by the integer program", QgsProcessingOutputNumber),
+)
+
+HELP = f"""
+<p>Builds the <b>optimal order-k Delaunay TIN</b>: among all triangulations whose triangles have at
+most K points inside their circumcircles (well-shaped, close to Delaunay), the one with the
+<b>fewest local minima</b> (spurious pits that break flow routing; no height is changed) or the
+<b>least total edge length</b>, and proves it optimal (Silveira &amp; van Kreveld, "Optimal higher
+order Delaunay triangulations of polygons").</p>
+<p>How: the order-k triangles are enumerated exactly; edges that every order-k TIN must contain
+(fixed edges) cut the area into small polygons; each is solved by dynamic programming, and the few
+that hold loose points inside (or whose pits interact) by an exact integer program (HiGHS). On
+random points with K &le; 3 the polygons have a few triangles each; with larger K they grow and
+the run slows down.</p>
+<h3>Parameters</h3>
+<p><b>K</b> (default 2): the largest order allowed. 0 gives a Delaunay TIN (where points are
+cocircular, the Delaunay TIN best for the objective); 1-5 is the useful range for terrain.<br>
+<b>OBJECTIVE</b>: 0 = fewest local minima (default), 1 = least total edge length.<br>
+<b>HULL_MINIMA</b> (default false): also count convex-hull vertices as local minima in the
+objective (LOCAL_MINIMA never counts them; LOCAL_MINIMA_WITH_HULL does).<br>
+<b>TIME_LIMIT</b> (seconds, default 600): the budget for the integer programs together. A face not
+solved to proven optimality in time keeps the best solution found (or its Delaunay triangles),
+OPTIMAL is then false and the log names the face.</p>
+{HELP_POINT_INPUT}
+{HELP_OUTPUTS}
+<p>Also: DELAUNAY_LOCAL_MINIMA (the Delaunay TIN's count under the objective's hull rule, for
+comparison), NUM_POLYGONS, MAX_POLYGON_TRIANGLES and EXACT_FALLBACK_FACES. OPTIMAL is true only
+when every polygon was solved to proven optimality.</p>
+{HELP_DEFINITIONS}
+"""
+
+
+class OrderKTinAlgorithm(PointTinAlgorithm):
+    """Optimal order-k TIN: the common point parameters and outputs around ``core.orderk``."""
+
+    ALGORITHM_ID = "orderktin"
+    DISPLAY_NAME = "Optimal order-k TIN"
+    HELP = HELP
+
+    def initExtraParameters(self):  # noqa: N802
+        self.addParameter(QgsProcessingParameterNumber(
+            K, "Order K (points allowed inside a triangle's circumcircle)",
+            QgsProcessingParameterNumber.Integer, defaultValue=2, minValue=0))
+        self.addParameter(QgsProcessingParameterEnum(
+            OBJECTIVE, "Objective", options=list(OBJECTIVE_OPTIONS), defaultValue=0))
+        self.addParameter(QgsProcessingParameterBoolean(
+            HULL_MINIMA, "Count convex hull vertices as local minima", defaultValue=False))
+        self.addParameter(QgsProcessingParameterNumber(
+            TIME_LIMIT, "Time limit for the exact fallback (seconds)",
+            QgsProcessingParameterNumber.Double, defaultValue=600.0, minValue=0.001))
+
+    def initExtraOutputs(self):  # noqa: N802
+        for name, description, cls in EXTRA_OUTPUTS:
+            self.addOutput(cls(name, description))
+
+    def triangulate(self, points, parameters, context, feedback):
+        k = self.parameterAsInt(parameters, K, context)
+        objective = self.parameterAsEnum(parameters, OBJECTIVE, context)
+        hull = self.parameterAsBoolean(parameters, HULL_MINIMA, context)
+        limit = self.parameterAsDouble(parameters, TIME_LIMIT, context)
+        feedback.pushInfo(f"K = {k}, objective: {OBJECTIVE_OPTIONS[objective].lower()}"
+                          f"{', hull vertices counted' if hull else ''}")
+        tin = core.orderk(points, k=k, objective=objective, hull_minima=hull, time_limit=limit,
+                          log=feedback.pushInfo, **callbacks(feedback))
+        r = tin.report
+        feedback.pushInfo(
+            f"{r.num_polygons} polygons (largest {r.max_polygon_triangles} Delaunay triangles), "
+            f"{r.exact_fallback_faces} solved by the integer program; {r.seconds:.1f} s")
+        if objective == core.OBJECTIVE_MINIMA:
+            feedback.pushInfo(f"Local minima: {int(r.value)} (Delaunay TIN: "
+                              f"{int(r.delaunay_value)})")
+        else:
+            feedback.pushInfo(f"Total edge length: {r.value:.6f} (Delaunay TIN: "
+                              f"{r.delaunay_value:.6f})")
+        for face in r.faces:
+            if not face["optimal"]:
+                feedback.reportError(f"Not proven optimal: face of regions {face['regions'][:5]} "
+                                     f"({face['delaunay_triangles']} Delaunay triangles): "
+                                     f"{face['message']}", fatalError=False)
+        return tin
+
+    def extraResults(self, tin):  # noqa: N802
+        r = tin.report
+        return {"DELAUNAY_LOCAL_MINIMA": r.delaunay_local_minima,
+                "NUM_POLYGONS": r.num_polygons,
+                "MAX_POLYGON_TRIANGLES": r.max_polygon_triangles,
+                "EXACT_FALLBACK_FACES": r.exact_fallback_faces}
