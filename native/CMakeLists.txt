@@ -19,7 +19,8 @@ add_library(optimaltin_core STATIC ${CORE_SOURCES})
 target_include_directories(optimaltin_core PUBLIC include)
 find_package(Threads REQUIRED)
 target_link_libraries(optimaltin_core PUBLIC CGAL::CGAL Threads::Threads)
-target_compile_options(optimaltin_core PRIVATE -Wall -Wextra)
+# No semantic interposition: header predicates inline instead of going through the PLT.
+target_compile_options(optimaltin_core PRIVATE -Wall -Wextra -fno-semantic-interposition)
 
 # The Python module: only conversion, validation and GIL handling.
 file(GLOB BIND_SOURCES CONFIGURE_DEPENDS python/*.cpp)

@@ -26,6 +26,8 @@
 // connected through shared edges. So every triangle of every order-k triangulation is found.
 #include <algorithm>
 #include <array>
+#include <cmath>
+#include <limits>
 #include <thread>
 #include <vector>
 
@@ -76,7 +78,7 @@ class Sweeper {
  public:
   Sweeper(const Point* points, const Adjacency& adj, std::size_t n, int k)
       : p_(points), adj_(adj), k_(k), mark_(n, 0), outside_(n, 0), queued_(n, 0),
-        empty_mark_(n, 0) {}
+        empty_mark_(n, 0), key_(n), key_err_(n) {}
 
   // Appends to `out` the admissible triangles on both sides of a-b and the edges to go on with.
   void process(std::int32_t a, std::int32_t b, std::int32_t seed, EdgeResult& out) {
@@ -98,11 +100,34 @@ class Sweeper {
   }
 
  private:
+  // The pencil parameter of a right point p of a -> b, t = (p-a).(p-b) / (2 |det(a, b, p)|)
+  // (the centre of C(a, b, p) is the midpoint plus t times the right normal), in floating point
+  // with a rigorous bound on its error; key_err is infinite when the bound cannot be trusted.
+  void set_key(std::int32_t a, std::int32_t b, std::int32_t p) {
+    constexpr double eps = 1.1102230246251565e-16;
+    const Point &pa = p_[a], &pb = p_[b], &pp = p_[p];
+    double ux = pp.x - pa.x, uy = pp.y - pa.y, vx = pp.x - pb.x, vy = pp.y - pb.y;
+    double dx = pb.x - pa.x, dy = pb.y - pa.y;
+    double n = ux * vx + uy * vy, n_perm = std::fabs(ux * vx) + std::fabs(uy * vy);
+    double l = dx * uy, r = dy * ux;
+    double d = 2.0 * (r - l), d_perm = 2.0 * (std::fabs(l) + std::fabs(r));
+    double n_err = 6 * eps * n_perm, d_err = 6 * eps * d_perm;
+    double t = n / d;
+    key_[p] = t;
+    bool trusted = d_perm > 1e-250 && d_perm < 1e250 && n_perm < 1e250 && d_err < 0.25 * d;
+    key_err_[p] = trusted ? (n_err + std::fabs(t) * d_err) * 1.34 / d + 2 * eps * std::fabs(t)
+                          : std::numeric_limits<double>::infinity();
+  }
   // Exact pencil order for the right side of a -> b: is t_p < t_q (p strictly inside C(a, b, q))?
+  // The keys decide when their error intervals are apart; otherwise the in-circle predicate.
   bool earlier(std::int32_t a, std::int32_t b, std::int32_t p, std::int32_t q) const {
+    double e = key_err_[p] + key_err_[q];
+    if (key_[p] + e < key_[q]) return true;
+    if (key_[q] + e < key_[p]) return false;
     return incircle_filtered(p_[b], p_[a], p_[q], p_[p]) > 0;
   }
   bool same_time(std::int32_t a, std::int32_t b, std::int32_t p, std::int32_t q) const {
+    if (std::fabs(key_[p] - key_[q]) > key_err_[p] + key_err_[q]) return false;
     return incircle_filtered(p_[b], p_[a], p_[q], p_[p]) == 0;
   }
   bool right_of(std::int32_t a, std::int32_t b, std::int32_t p) const {
@@ -138,7 +163,7 @@ class Sweeper {
     list.clear();
     before.clear();
     for (std::int32_t v : disk_)
-      if (v != a && v != b && right_of(a, b, v)) list.push_back(v);
+      if (v != a && v != b && right_of(a, b, v)) list.push_back(v), set_key(a, b, v);
     std::sort(list.begin(), list.end(),
               [&](std::int32_t p, std::int32_t q) { return earlier(a, b, p, q); });
     for (std::size_t i = 0; i < list.size(); ++i)
@@ -150,6 +175,7 @@ class Sweeper {
     for (std::int32_t v : frontier_)
       if (right_of(a, b, v)) {
         queued_[v] = queue_stamp_;
+        set_key(a, b, v);
         heap_.push_back(v);
       }
     std::make_heap(heap_.begin(), heap_.end(), later);
@@ -167,6 +193,7 @@ class Sweeper {
       for (const std::int32_t* q = adj_.begin(p); q != adj_.end(p); ++q)
         if (mark_[*q] != stamp_ && queued_[*q] != queue_stamp_ && right_of(a, b, *q)) {
           queued_[*q] = queue_stamp_;
+          set_key(a, b, *q);
           heap_.push_back(*q);
           std::push_heap(heap_.begin(), heap_.end(), later);
         }
@@ -225,6 +252,7 @@ class Sweeper {
   int k_;
   std::vector<std::uint32_t> mark_, outside_, queued_, empty_mark_;
   std::uint32_t stamp_ = 0, queue_stamp_ = 0, empty_stamp_ = 0;
+  std::vector<double> key_, key_err_;  // pencil parameter of the points of the current sweep
   std::vector<std::int32_t> disk_, frontier_, heap_, order_, right_, right_before_, left_,
       left_before_;
 };
