@@ -78,10 +78,11 @@ class Sweeper {
  public:
   Sweeper(const Point* points, const Adjacency& adj, std::size_t n, int k)
       : p_(points), adj_(adj), k_(k), mark_(n, 0), outside_(n, 0), queued_(n, 0),
-        empty_mark_(n, 0), key_(n), key_err_(n) {}
+        empty_mark_(n, 0), side_stamp_(n, 0), side_(n, 0), key_(n), key_err_(n) {}
 
   // Appends to `out` the admissible triangles on both sides of a-b and the edges to go on with.
   void process(std::int32_t a, std::int32_t b, std::int32_t seed, EdgeResult& out) {
+    edge_a_ = a, edge_b_ = b;
     closed_disk(a, b, seed);
     sweep(a, b, right_, right_before_);
     sweep(b, a, left_, left_before_);
@@ -130,8 +131,14 @@ class Sweeper {
     if (std::fabs(key_[p] - key_[q]) > key_err_[p] + key_err_[q]) return false;
     return incircle_filtered(p_[b], p_[a], p_[q], p_[p]) == 0;
   }
-  bool right_of(std::int32_t a, std::int32_t b, std::int32_t p) const {
-    return orient_filtered(p_[a], p_[b], p_[p]) < 0;
+  // Is p right of a -> b? Each point's side of the current edge is computed once (the two
+  // sweeps ask with a and b swapped).
+  bool right_of(std::int32_t a, std::int32_t b, std::int32_t p) {
+    if (side_stamp_[p] != stamp_) {
+      side_stamp_[p] = stamp_;
+      side_[p] = static_cast<std::int8_t>(orient_filtered(p_[edge_a_], p_[edge_b_], p_[p]));
+    }
+    return a == edge_a_ ? side_[p] < 0 : side_[p] > 0;
   }
 
   // The points inside or on the circle through a, b, w (a Delaunay walk restricted to the disk),
@@ -250,8 +257,10 @@ class Sweeper {
   const Point* p_;
   const Adjacency& adj_;
   int k_;
-  std::vector<std::uint32_t> mark_, outside_, queued_, empty_mark_;
+  std::vector<std::uint32_t> mark_, outside_, queued_, empty_mark_, side_stamp_;
   std::uint32_t stamp_ = 0, queue_stamp_ = 0, empty_stamp_ = 0;
+  std::int32_t edge_a_ = -1, edge_b_ = -1;  // the edge being swept
+  std::vector<std::int8_t> side_;           // orientation of (edge_a_, edge_b_, p)
   std::vector<double> key_, key_err_;  // pencil parameter of the points of the current sweep
   std::vector<std::int32_t> disk_, frontier_, heap_, order_, right_, right_before_, left_,
       left_before_;
