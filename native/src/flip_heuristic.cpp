@@ -158,7 +158,7 @@ class FlipHeuristic {
 
   // Number of points strictly inside the circumcircle of ccw a, b, c, or k + 1 as soon as it
   // exceeds k. Depth-first walk over dt's edges through the points inside or on the circle: they
-  // are connected (docs/design/orderk-triangles.md), so the walk sees every point inside.
+  // are connected (docs/algorithms/orderktin.md, "closed disks are Delaunay-connected"), so the walk sees every point inside.
   int order(std::int32_t a, std::int32_t b, std::int32_t c) {
     std::uint32_t s = new_stamp();
     const Point &pa = p_[a], &pb = p_[b], &pc = p_[c];

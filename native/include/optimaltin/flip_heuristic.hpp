@@ -22,7 +22,7 @@
 // Exactness: orientation and in-circle decisions are exact (predicates.hpp). The order of a
 // candidate triangle is counted with early stop past k by a walk over the adjacency of the input
 // Delaunay triangulation restricted to the closed circumdisk (complete by the lemma in
-// docs/design/orderk-triangles.md).
+// docs/algorithms/orderktin.md, "closed disks are Delaunay-connected").
 #pragma once
 
 #include <cstddef>
