@@ -60,15 +60,15 @@ install: deps build
 
 demo: install
 	mkdir -p out && rm -f out/demo.gpkg
-	$(QGIS_PROCESS) run optimaltin:delaunaytin --json \
-	  --INPUT=resources/sample/delft_ahn_flat_urban.gpkg \
+	$(QGIS_PROCESS) run optimaltin:orderktin --json \
+	  --INPUT=resources/sample/delft_ahn_flat_urban.gpkg --K=3 --OBJECTIVE=0 \
 	  "--OUTPUT=ogr:dbname='out/demo.gpkg' table=\"triangles\" (geom)" \
 	  "--OUTPUT_EDGES=ogr:dbname='out/demo.gpkg' table=\"edges\" (geom)" \
 	  "--OUTPUT_VERTICES=ogr:dbname='out/demo.gpkg' table=\"vertices\" (geom)" \
 	  > out/demo.json
 	$(PYTHON) -c "import json; r = json.load(open('out/demo.json'))['results']; \
 	  [print(f'{k:24} {v}') for k, v in sorted(r.items())]"
-	@echo "wrote out/demo.gpkg (layers triangles, edges, vertices)"
+	@echo "wrote out/demo.gpkg (layers triangles, edges, vertices): the order-3 TIN with the fewest local minima"
 
 test: deps build test-native test-python
 
