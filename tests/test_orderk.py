@@ -13,7 +13,7 @@ import pytest
 import oracle
 import orderk_oracle as ko
 from optimal_tin.core import CanceledError, InputError, _native
-from optimal_tin.core.orderk import OBJECTIVE_LENGTH, OBJECTIVE_MINIMA, orderk
+from optimal_tin.core.order_k import OBJECTIVE_LENGTH, OBJECTIVE_MINIMA, orderk
 
 CASES = (("minima", False), ("minima", True), ("length", False))
 OBJECTIVE = {"minima": OBJECTIVE_MINIMA, "length": OBJECTIVE_LENGTH}
@@ -167,3 +167,26 @@ def test_bad_parameters_and_cancel():
     big = np.random.default_rng(1).random((200000, 2))
     with pytest.raises(CanceledError):
         orderk(big, np.zeros(len(big)), k=3, is_canceled=lambda: True)
+
+
+def test_faces_not_solved_exactly_keep_a_valid_tin_and_say_so(monkeypatch):
+    """A face too large for the integer program (here: any face) or out of time keeps the flip
+    heuristic's triangles (minima) or its Delaunay triangles (length); OPTIMAL is then false."""
+    import optimal_tin.core.order_k as orderk_module
+    xy = ko.cocircular_points(12, centre=True)  # k = 1: one face with the centre inside
+    z = np.random.default_rng(5).random(len(xy))
+    notes = []
+    monkeypatch.setattr(orderk_module, "MAX_INTEGER_PROGRAM_TRIANGLES", 0)
+    for objective in ("minima", "length"):
+        tin = orderk(xy, z, k=1, objective=OBJECTIVE[objective], log=notes.append)
+        assert tin.report.exact_fallback_faces >= 1 and not tin.optimal
+        oracle.check_triangulation(xy, tin.triangles, require_delaunay=False)
+        assert max(oracle.brute_force_orders(xy, tin.triangles)) <= 1
+        reference, _ = ko.ilp_optimum(xy, z, 1, objective)
+        assert tin.report.value >= reference - 1e-9
+        assert tin.report.value <= tin.report.delaunay_value + 1e-9
+    assert any("more than the integer program takes" in n for n in notes)
+    monkeypatch.undo()
+    tin = orderk(xy, z, k=1, time_limit=1e-9, log=notes.append)
+    assert not tin.optimal and any("TIME_LIMIT used up" in n for n in notes)
+    oracle.check_triangulation(xy, tin.triangles, require_delaunay=False)

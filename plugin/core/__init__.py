@@ -13,7 +13,7 @@ See ``docs/data-model.md`` for the arrays and definitions.
 from .errors import CanceledError, CollinearPointsError, DuplicatePointsError, InputError
 from .points import (DUPLICATE_RULES, DUPLICATES_ERROR, DUPLICATES_HIGHEST, DUPLICATES_LOWEST,
                      DUPLICATES_MEAN, PointSet, prepare_points)
-from .orderk import OBJECTIVE_LENGTH, OBJECTIVE_MINIMA, OBJECTIVES, OrderKReport, orderk
+from .order_k import OBJECTIVE_LENGTH, OBJECTIVE_MINIMA, OBJECTIVES, OrderKReport, orderk
 from .tin import Tin, delaunay, tin_from_triangles
 
 __all__ = [

@@ -117,8 +117,7 @@ def solve_face(xy, rank, face, objective, time_limit):
     seconds = time.monotonic() - start
     if res.x is None:
         return face["delaunay"], None, False, (
-            f"no integer solution within {time_limit:g} s ({res.message}); kept the Delaunay "
-            "triangulation of this face")
+            f"found no solution within {time_limit:g} s ({res.message})")
     x = res.x[:m]
     if np.any(np.abs(x - np.round(x)) > 1e-6) or x.min() < -1e-6 or x.max() > 1 + 1e-6:
         raise RuntimeError("integer program returned a point outside the 0/1 bounds")
@@ -135,8 +134,8 @@ def solve_face(xy, rank, face, objective, time_limit):
         value = int(np.count_nonzero(~lowered[tokens]))
     optimal = res.status == 0
     message = (f"solved to proven optimality in {seconds:.2f} s" if optimal else
-               f"time limit {time_limit:g} s reached ({res.message}); best solution found kept, "
-               "optimality not proven")
+               f"stopped at the time limit {time_limit:g} s ({res.message}); best solution found "
+               "kept, optimality not proven")
     return tri[chosen], value, optimal, message
 
 

@@ -21,6 +21,11 @@ from .tin import Tin, _call_native
 OBJECTIVE_MINIMA, OBJECTIVE_LENGTH = 0, 1
 OBJECTIVES = ("fewest local minima", "least total edge length")
 
+#: Faces with more order-k triangles than this are not given to the integer program (its memory
+#: grows far faster than the face); they keep a heuristic solution and OPTIMAL becomes false.
+#: Exact grids at K >= 5 merge into such faces (nearly every Delaunay edge is crossed).
+MAX_INTEGER_PROGRAM_TRIANGLES = 100_000
+
 
 @dataclass
 class OrderKReport:
@@ -108,28 +113,38 @@ def orderk(points, z=None, k=2, objective=OBJECTIVE_MINIMA, hull_minima=False, t
     report.exact_fallback_faces = len(faces)
     face_values = []
     deadline = time.monotonic() + time_limit
+    fallback = _Fallback(points.xy, rank, k, objective, hull_minima, result)
     for number, face in enumerate(faces):
         if is_canceled is not None and is_canceled():
             raise CanceledError("canceled")
         remaining = deadline - time.monotonic()
-        if remaining > 0:
+        size = len(face["triangles"])
+        if remaining > 0 and size <= MAX_INTEGER_PROGRAM_TRIANGLES:
             triangles, value, optimal, message = solve_face(points.xy, rank, face, objective,
                                                             remaining)
+            if triangles is face["delaunay"]:
+                triangles, how = fallback.triangles(face)
+                message += f"; kept {how}"
+            message = "integer program " + message
         else:
-            triangles, value, optimal = face["delaunay"], None, False
-            message = "not attempted: TIME_LIMIT used up; kept the Delaunay triangulation"
+            triangles, how = fallback.triangles(face)
+            value, optimal = None, False
+            why = ("TIME_LIMIT used up" if remaining <= 0 else
+                   f"{size} order-k triangles, more than the integer program takes "
+                   f"({MAX_INTEGER_PROGRAM_TRIANGLES})")
+            message = f"not solved exactly ({why}); kept {how}"
         face_values.append(value)
         pieces.append(triangles)
         report.optimal &= optimal
         report.faces.append({
             "regions": face["regions"].tolist(),
             "delaunay_triangles": len(face["delaunay"]),
-            "candidate_triangles": len(face["triangles"]),
+            "candidate_triangles": size,
             "optimal": optimal, "message": message})
         if log is not None:
             log(f"face {number + 1}/{len(faces)} ({len(face['delaunay'])} Delaunay triangles, "
                 f"regions {face['regions'].tolist()[:5]}{'...' if len(face['regions']) > 5 else ''}): "
-                f"integer program {message}")
+                f"{message}")
         if progress is not None:
             progress(0.9 + 0.1 * (number + 1) / len(faces))
 
@@ -145,6 +160,36 @@ def orderk(points, z=None, k=2, objective=OBJECTIVE_MINIMA, hull_minima=False, t
     report.delaunay_local_minima = int(tin.delaunay_local_min.sum())
     report.seconds = time.monotonic() - start
     return tin
+
+
+class _Fallback:
+    """Triangles for a face that is not solved exactly: for fewest minima, those of the flip
+    heuristic's TIN (an order-k triangulation contains every fixed edge, so its triangles split
+    along the faces); for length, the face's Delaunay triangles. Computed once, on demand."""
+
+    def __init__(self, xy, rank, k, objective, hull_minima, result):
+        self.args = (xy, rank, k, objective, hull_minima, result)
+        self.keys = None
+
+    def triangles(self, face):
+        xy, rank, k, objective, hull_minima, result = self.args
+        if objective != OBJECTIVE_MINIMA:
+            return face["delaunay"], "its Delaunay triangles"
+        if self.keys is None:
+            tri, _ = _native.flip_minima_heuristic(xy, rank, result["dt_triangles"],
+                                                   result["dt_halfedges"], k, bool(hull_minima))
+            self.heuristic = tri
+            self.keys = _triangle_keys(tri, len(xy))
+        inside = np.isin(self.keys, _triangle_keys(face["triangles"], len(xy)))
+        return self.heuristic[inside], "the flip heuristic's triangles"
+
+
+def _triangle_keys(triangles, n):
+    """One integer per triangle, independent of the vertex order."""
+    t = np.sort(np.asarray(triangles, dtype=np.int64), axis=1)
+    if n < 2 ** 21:
+        return (t[:, 0] * n + t[:, 1]) * n + t[:, 2]
+    return np.array([f"{a},{b},{c}" for a, b, c in t.tolist()])
 
 
 def measure(tin, objective, hull_minima):
