@@ -13,7 +13,7 @@ import numpy as np
 
 from . import _native
 from .errors import CanceledError, InputError
-from .face_ilp import solve_face
+from .face_ilp import face_minima, solve_face
 from .points import PointSet, prepare_points
 from .tin import Tin, _call_native
 
@@ -24,7 +24,7 @@ OBJECTIVES = ("fewest local minima", "least total edge length")
 #: Faces with more order-k triangles than this are not given to the integer program (its memory
 #: grows far faster than the face); they keep a heuristic solution and OPTIMAL becomes false.
 #: Exact grids at K >= 5 merge into such faces (nearly every Delaunay edge is crossed).
-MAX_INTEGER_PROGRAM_TRIANGLES = 100_000
+MAX_INTEGER_PROGRAM_TRIANGLES = 50_000
 
 
 @dataclass
@@ -119,16 +119,23 @@ def orderk(points, z=None, k=2, objective=OBJECTIVE_MINIMA, hull_minima=False, t
             raise CanceledError("canceled")
         remaining = deadline - time.monotonic()
         size = len(face["triangles"])
-        if remaining > 0 and size <= MAX_INTEGER_PROGRAM_TRIANGLES:
+        # Fewest minima: a face where the heuristic leaves none of its counted vertices a
+        # minimum is solved (0 is a lower bound) without the integer program.
+        if objective == OBJECTIVE_MINIMA and fallback.value(face) == 0:
+            triangles, how = fallback.triangles(face)
+            value, optimal = 0, True
+            message = f"{how} leave no counted local minimum here: optimal (0 is a lower bound)"
+        elif remaining > 0 and size <= MAX_INTEGER_PROGRAM_TRIANGLES:
             triangles, value, optimal, message = solve_face(points.xy, rank, face, objective,
                                                             remaining)
             if triangles is face["delaunay"]:
                 triangles, how = fallback.triangles(face)
+                value = fallback.value(face)
                 message += f"; kept {how}"
             message = "integer program " + message
         else:
             triangles, how = fallback.triangles(face)
-            value, optimal = None, False
+            value, optimal = fallback.value(face), False
             why = ("TIME_LIMIT used up" if remaining <= 0 else
                    f"{size} order-k triangles, more than the integer program takes "
                    f"({MAX_INTEGER_PROGRAM_TRIANGLES})")
@@ -182,6 +189,13 @@ class _Fallback:
             self.keys = _triangle_keys(tri, len(xy))
         inside = np.isin(self.keys, _triangle_keys(face["triangles"], len(xy)))
         return self.heuristic[inside], "the flip heuristic's triangles"
+
+    def value(self, face):
+        """The face's share of the objective with the fallback triangles (None for length)."""
+        xy, rank, k, objective, hull_minima, result = self.args
+        if objective != OBJECTIVE_MINIMA:
+            return None
+        return face_minima(rank, face, self.triangles(face)[0])
 
 
 def _triangle_keys(triangles, n):
