@@ -171,22 +171,36 @@ def test_bad_parameters_and_cancel():
 
 def test_faces_not_solved_exactly_keep_a_valid_tin_and_say_so(monkeypatch):
     """A face too large for the integer program (here: any face) or out of time keeps the flip
-    heuristic's triangles (minima) or its Delaunay triangles (length); OPTIMAL is then false."""
+    heuristic's triangles (minima) or its Delaunay triangles (length); OPTIMAL is then false
+    unless the heuristic leaves no counted minimum in the face (0 is a lower bound)."""
     import optimal_tin.core.order_k as orderk_module
-    xy = ko.cocircular_points(12, centre=True)  # k = 1: one face with the centre inside
-    z = np.random.default_rng(5).random(len(xy))
+    rng = np.random.default_rng(1)
+    xy = ko.grid_points(6, 6, holes=2, rng=rng)  # found by search: the heuristic keeps a pit
+    z = rng.integers(0, 4, len(xy)).astype(float)
     notes = []
     monkeypatch.setattr(orderk_module, "MAX_INTEGER_PROGRAM_TRIANGLES", 0)
     for objective in ("minima", "length"):
-        tin = orderk(xy, z, k=1, objective=OBJECTIVE[objective], log=notes.append)
+        tin = orderk(xy, z, k=4, objective=OBJECTIVE[objective], log=notes.append)
         assert tin.report.exact_fallback_faces >= 1 and not tin.optimal
         oracle.check_triangulation(xy, tin.triangles, require_delaunay=False)
-        assert max(oracle.brute_force_orders(xy, tin.triangles)) <= 1
-        reference, _ = ko.ilp_optimum(xy, z, 1, objective)
+        assert max(oracle.brute_force_orders(xy, tin.triangles)) <= 4
+        reference, _ = ko.ilp_optimum(xy, z, 4, objective)
         assert tin.report.value >= reference - 1e-9
         assert tin.report.value <= tin.report.delaunay_value + 1e-9
     assert any("more than the integer program takes" in n for n in notes)
     monkeypatch.undo()
-    tin = orderk(xy, z, k=1, time_limit=1e-9, log=notes.append)
+    tin = orderk(xy, z, k=4, objective=OBJECTIVE_LENGTH, time_limit=1e-9, log=notes.append)
     assert not tin.optimal and any("TIME_LIMIT used up" in n for n in notes)
     oracle.check_triangulation(xy, tin.triangles, require_delaunay=False)
+
+
+def test_a_face_the_heuristic_clears_needs_no_integer_program(monkeypatch):
+    import optimal_tin.core.order_k as orderk_module
+    xy = ko.cocircular_points(12, centre=True)  # k = 1: one face with the centre inside
+    z = np.random.default_rng(5).random(len(xy))
+    monkeypatch.setattr(orderk_module, "MAX_INTEGER_PROGRAM_TRIANGLES", 0)
+    notes = []
+    tin = orderk(xy, z, k=1, log=notes.append)
+    assert tin.optimal and tin.report.exact_fallback_faces == 1
+    assert any("0 is a lower bound" in n for n in notes)
+    assert tin.report.value == ko.ilp_optimum(xy, z, 1, "minima")[0]
