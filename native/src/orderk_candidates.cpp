@@ -69,8 +69,9 @@ Adjacency delaunay_adjacency(const Triangulation& dt, std::size_t n) {
 // with the third vertex of a triangle through it, the seed of its own sweep).
 struct EdgeResult {
   std::vector<std::int32_t> triangles, orders;
-  std::vector<std::array<std::int32_t, 3>> edges;
-  void clear() { triangles.clear(), orders.clear(), edges.clear(); }
+  std::vector<std::array<std::int32_t, 3>> edges;  // two per triangle found
+  std::vector<std::int32_t> dead;                   // swept edges with a side without triangle
+  void clear() { triangles.clear(), orders.clear(), edges.clear(), dead.clear(); }
 };
 
 // The sweeps of one edge. Read-only on the points and the Delaunay graph; one Sweeper per thread.
@@ -80,8 +81,9 @@ class Sweeper {
       : p_(points), adj_(adj), k_(k), mark_(n, 0), outside_(n, 0), queued_(n, 0),
         empty_mark_(n, 0), side_stamp_(n, 0), side_(n, 0), key_(n), key_err_(n) {}
 
-  // Appends to `out` the admissible triangles on both sides of a-b and the edges to go on with.
-  void process(std::int32_t a, std::int32_t b, std::int32_t seed, EdgeResult& out) {
+  // Appends to `out` the admissible triangles on both sides of a-b and the edges to go on with;
+  // returns false (and appends nothing) when a side has none.
+  bool process(std::int32_t a, std::int32_t b, std::int32_t seed, EdgeResult& out) {
     edge_a_ = a, edge_b_ = b;
     closed_disk(a, b, seed);
     sweep(a, b, right_, right_before_);
@@ -97,7 +99,9 @@ class Sweeper {
       out.triangles.resize(3 * triangles);
       out.orders.resize(triangles);
       out.edges.resize(edges);
+      return false;
     }
+    return true;
   }
 
  private:
@@ -290,26 +294,40 @@ class Enumerator {
       out_.edge_halfedge[id] = h;
       out_.halfedge_edge[e] = id;
     }
-    constexpr std::size_t kChunk = 1 << 14;
+    constexpr std::size_t kRound = 1 << 15;  // edges per round, whatever the thread count
     std::size_t threads = sweepers_.size();
     std::vector<EdgeResult> results(threads);
     for (std::size_t begin = 0; begin < seed_.size();) {
-      std::size_t end = std::min(seed_.size(), begin + kChunk * threads);
+      std::size_t end = std::min(seed_.size(), begin + kRound);
       std::size_t per = (end - begin + threads - 1) / threads;
       auto work = [&](std::size_t t) {
         results[t].clear();
         std::size_t lo = begin + t * per, hi = std::min(end, lo + per);
         for (std::size_t i = lo; i < hi; ++i)
-          sweepers_[t].process(out_.edges[2 * i], out_.edges[2 * i + 1], seed_[i], results[t]);
+          if (!sweepers_[t].process(out_.edges[2 * i], out_.edges[2 * i + 1], seed_[i], results[t]))
+            results[t].dead.push_back(static_cast<std::int32_t>(i));
       };
       std::vector<std::thread> pool;
       for (std::size_t t = 1; t < threads; ++t) pool.emplace_back(work, t);
       work(0);
       for (auto& th : pool) th.join();
+      for (const auto& r : results)
+        for (std::int32_t e : r.dead) dead_[e] = 1;
+      // A triangle with a dead side is in no triangulation: its other side is not enqueued
+      // for it (an edge's sweep finds all of its triangles, so a dead edge stays dead).
+      auto dead = [&](std::int32_t a, std::int32_t b) {
+        std::int32_t e = map_.find(a, b);
+        return e >= 0 && dead_[e];
+      };
       for (const auto& r : results) {
         out_.triangles.insert(out_.triangles.end(), r.triangles.begin(), r.triangles.end());
         out_.orders.insert(out_.orders.end(), r.orders.begin(), r.orders.end());
-        for (const auto& e : r.edges) add_edge(e[0], e[1], e[2]);
+        for (std::size_t j = 0; j < r.edges.size(); j += 2) {
+          const auto &e1 = r.edges[j], &e2 = r.edges[j + 1];
+          if (dead(e1[0], e1[1]) || dead(e2[0], e2[1])) continue;
+          add_edge(e1[0], e1[1], e1[2]);
+          add_edge(e2[0], e2[1], e2[2]);
+        }
       }
       begin = end;
       progress.report(static_cast<double>(begin) / static_cast<double>(seed_.size()));
@@ -326,23 +344,41 @@ class Enumerator {
     out_.edges.push_back(std::max(a, b));
     out_.edge_halfedge.push_back(-1);
     seed_.push_back(apex);
+    dead_.push_back(0);
     return id;
   }
 
-  // Directed edge ids of the recorded triangles' sides.
+  // Directed edge ids of the recorded triangles' sides. Triangles with a dead side, or a side
+  // never enqueued because another side was dead, are dropped: no triangulation uses them.
   void finish(OrderKCandidates& c) const {
+    std::size_t kept = 0;
     c.triangle_edges.resize(c.triangles.size());
-    for (std::size_t t = 0; t < c.num_triangles(); ++t)
-      for (int i = 0; i < 3; ++i) {
+    for (std::size_t t = 0; t < c.num_triangles(); ++t) {
+      std::int32_t sides[3];
+      bool usable = true;
+      for (int i = 0; i < 3 && usable; ++i) {
         std::int32_t a = c.triangles[3 * t + i], b = c.triangles[3 * t + (i + 1) % 3];
-        c.triangle_edges[3 * t + i] = 2 * map_.find(a, b) + (a < b ? 0 : 1);
+        std::int32_t e = map_.find(a, b);
+        usable = e >= 0 && !dead_[e];
+        sides[i] = 2 * e + (a < b ? 0 : 1);
       }
+      if (!usable) continue;
+      for (int i = 0; i < 3; ++i) {
+        c.triangles[3 * kept + i] = c.triangles[3 * t + i];
+        c.triangle_edges[3 * kept + i] = sides[i];
+      }
+      c.orders[kept++] = c.orders[t];
+    }
+    c.triangles.resize(3 * kept);
+    c.triangle_edges.resize(3 * kept);
+    c.orders.resize(kept);
   }
 
   Adjacency adj_;
   EdgeMap map_;
   OrderKCandidates out_;
   std::vector<std::int32_t> seed_;
+  std::vector<std::uint8_t> dead_;
   std::vector<Sweeper> sweepers_;
 };
 
