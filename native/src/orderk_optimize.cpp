@@ -26,27 +26,13 @@
 #include <unordered_map>
 
 #include "optimaltin/orderk.hpp"
+#include "optimaltin/union_find.hpp"
 
 namespace optimaltin {
 namespace {
 
 constexpr std::int32_t kInfinite = std::numeric_limits<std::int32_t>::max() / 4;
 constexpr std::int64_t kMaxDesignations = 4096;
-
-struct UnionFind {
-  std::vector<std::int32_t> parent;
-  explicit UnionFind(std::size_t n) : parent(n) {
-    for (std::size_t i = 0; i < n; ++i) parent[i] = static_cast<std::int32_t>(i);
-  }
-  std::int32_t find(std::int32_t x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  }
-  void unite(std::int32_t a, std::int32_t b) {
-    a = find(a), b = find(b);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
-  }
-};
 
 class RegionSolver {
  public:

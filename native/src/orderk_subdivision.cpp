@@ -14,22 +14,10 @@
 #include <stdexcept>
 
 #include "optimaltin/orderk.hpp"
+#include "optimaltin/union_find.hpp"
 
 namespace optimaltin {
 namespace {
-
-struct UnionFind {
-  std::vector<std::int32_t> parent;
-  explicit UnionFind(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
-  std::int32_t find(std::int32_t x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  }
-  void unite(std::int32_t a, std::int32_t b) {
-    a = find(a), b = find(b);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
-  }
-};
 
 // Remove edges without a triangle on a required side and triangles with a removed edge.
 void prune(const Triangulation& dt, const OrderKCandidates& c, OrderKSubdivision& s) {
