@@ -172,23 +172,20 @@ def orderk(points, z=None, k=2, objective=OBJECTIVE_MINIMA, hull_minima=False, t
 class _Fallback:
     """Triangles for a face that is not solved exactly: for fewest minima, those of the flip
     heuristic's TIN (an order-k triangulation contains every fixed edge, so its triangles split
-    along the faces); for length, the face's Delaunay triangles. Computed once, on demand."""
+    along the faces); for length, the face's Delaunay triangles. Computed once, on demand, and
+    shared out to all faces in one pass."""
 
     def __init__(self, xy, rank, k, objective, hull_minima, result):
         self.args = (xy, rank, k, objective, hull_minima, result)
-        self.keys = None
+        self.by_face = None
 
     def triangles(self, face):
         xy, rank, k, objective, hull_minima, result = self.args
         if objective != OBJECTIVE_MINIMA:
             return face["delaunay"], "its Delaunay triangles"
-        if self.keys is None:
-            tri, _ = _native.flip_minima_heuristic(xy, rank, result["dt_triangles"],
-                                                   result["dt_halfedges"], k, bool(hull_minima))
-            self.heuristic = tri
-            self.keys = _triangle_keys(tri, len(xy))
-        inside = np.isin(self.keys, _triangle_keys(face["triangles"], len(xy)))
-        return self.heuristic[inside], "the flip heuristic's triangles"
+        if self.by_face is None:
+            self.by_face = self._share_out()
+        return self.by_face[id(face)], "the flip heuristic's triangles"
 
     def value(self, face):
         """The face's share of the objective with the fallback triangles (None for length)."""
@@ -196,6 +193,24 @@ class _Fallback:
         if objective != OBJECTIVE_MINIMA:
             return None
         return face_minima(rank, face, self.triangles(face)[0])
+
+    def _share_out(self):
+        xy, rank, k, objective, hull_minima, result = self.args
+        faces = result["hard_faces"]
+        heuristic, _ = _native.flip_minima_heuristic(xy, rank, result["dt_triangles"],
+                                                     result["dt_halfedges"], k, bool(hull_minima))
+        keys = [_triangle_keys(f["triangles"], len(xy)) for f in faces]
+        all_keys = np.concatenate(keys)
+        owner = np.repeat(np.arange(len(faces)), [len(k_) for k_ in keys])
+        order = np.argsort(all_keys, kind="stable")
+        all_keys, owner = all_keys[order], owner[order]
+        wanted = _triangle_keys(heuristic, len(xy))
+        at = np.minimum(np.searchsorted(all_keys, wanted), max(len(all_keys) - 1, 0))
+        found = (all_keys[at] == wanted) if len(all_keys) else np.zeros(len(wanted), dtype=bool)
+        face_of = np.where(found, owner[at], -1)
+        order = np.argsort(face_of, kind="stable")
+        bounds = np.searchsorted(face_of[order], np.arange(len(faces) + 1))
+        return {id(f): heuristic[order[bounds[i]:bounds[i + 1]]] for i, f in enumerate(faces)}
 
 
 def _triangle_keys(triangles, n):

@@ -527,6 +527,9 @@ class Bench:
                                   f"Delaunay triangles) and worse than the heuristic: "
                                   f"{opt} > {heur}")
                         flags.append("worse than heuristic (not optimal)")
+                if not_optimal:
+                    flags.append(f"{len(not_optimal)} face(s) not exact: "
+                                 f"{not_optimal[0]['message'][:90]}")
                 if previous is not None and opt > previous[1] and r.optimal and previous[2]:
                     self.problem(f"{name}: optimal minima rise from {previous[1]} at k="
                                  f"{previous[0]} to {opt} at k={k}")
@@ -550,6 +553,7 @@ class Bench:
                            num_polygons=r.num_polygons,
                            max_polygon_triangles=r.max_polygon_triangles,
                            max_polygon_components=r.max_polygon_components,
+                           ilp_messages_not_optimal=[f["message"] for f in not_optimal[:5]],
                            merged=points.merged, time_limit_s=limit, stats=stats,
                            flags=flags)
                 self.record(rec)
@@ -568,16 +572,16 @@ class Bench:
                                                                      rows].index(s))
         ks = sorted({r["k"] for r in rows})
         print("\nlocal minima, Delaunay | per k: heuristic / optimal (* = not proven optimal)")
-        print(f"  {'dataset':28} {'DT':>6} " + "".join(f"k={k}".rjust(14) for k in ks))
+        print(f"  {'dataset':28} {'DT':>6} " + "".join(f"k={k}".rjust(17) for k in ks))
         for name in names:
             by_k = {r["k"]: r for r in rows if r["dataset"] == name}
             dt = next(iter(by_k.values()))["delaunay_minima"]
             cells = []
             for k in ks:
                 r = by_k.get(k)
-                cells.append("-".rjust(14) if r is None else (
+                cells.append("-".rjust(17) if r is None else (
                     f"{r['heuristic_minima']} / {r['optimal_minima']}"
-                    f"{'' if r['optimal'] else '*'}").rjust(14))
+                    f"{'' if r['optimal'] else '*'}").rjust(17))
             print(f"  {name:28} {dt:6d} " + "".join(cells))
         flush()
 
