@@ -284,15 +284,19 @@ class Enumerator {
     const auto& tri = dt.triangles;
     const auto& he = dt.halfedges;
     out_.halfedge_edge.assign(tri.size(), -1);
-    for (std::size_t e = 0; e < tri.size(); ++e) {
-      auto h = static_cast<std::int32_t>(e);
-      if (he[e] >= 0 && he[e] < h) {
-        out_.halfedge_edge[e] = out_.halfedge_edge[he[e]];
-        continue;
-      }
-      std::int32_t id = add_edge(tri[e], tri[next_halfedge(h)], tri[prev_halfedge(h)]);
+    // Delaunay edges seed the queue in vertex order (a Hilbert order here), so that the sweeps
+    // that follow one another touch nearby memory.
+    std::vector<std::int32_t> seeds;
+    for (std::size_t e = 0; e < tri.size(); ++e)
+      if (he[e] < 0 || static_cast<std::size_t>(he[e]) > e) seeds.push_back(static_cast<std::int32_t>(e));
+    std::sort(seeds.begin(), seeds.end(), [&](std::int32_t x, std::int32_t y) {
+      return std::min(tri[x], tri[next_halfedge(x)]) < std::min(tri[y], tri[next_halfedge(y)]);
+    });
+    for (std::int32_t h : seeds) {
+      std::int32_t id = add_edge(tri[h], tri[next_halfedge(h)], tri[prev_halfedge(h)]);
       out_.edge_halfedge[id] = h;
-      out_.halfedge_edge[e] = id;
+      out_.halfedge_edge[h] = id;
+      if (he[h] >= 0) out_.halfedge_edge[he[h]] = id;
     }
     constexpr std::size_t kRound = 1 << 15;  // edges per round, whatever the thread count
     std::size_t threads = sweepers_.size();
