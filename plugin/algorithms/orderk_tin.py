@@ -38,8 +38,13 @@ cocircular, the Delaunay TIN best for the objective); 1-5 is the useful range fo
 <b>HULL_MINIMA</b> (default false): also count convex-hull vertices as local minima in the
 objective (LOCAL_MINIMA never counts them; LOCAL_MINIMA_WITH_HULL does).<br>
 <b>TIME_LIMIT</b> (seconds, default 600): the budget for the integer programs together. A face not
-solved to proven optimality in time keeps the best solution found (or its Delaunay triangles),
-OPTIMAL is then false and the log names the face.</p>
+solved to proven optimality in time keeps the best solution found (or, for fewest minima, the
+triangles of a flip heuristic; for length, its Delaunay triangles), OPTIMAL is then false and the log
+names the face.</p>
+<p><b>Exact grids</b> (every cell cocircular) are the hard case: from K = 4 or 5 nearly every
+Delaunay edge can be crossed, the whole grid becomes one face too large for the integer program
+(more than 50 000 order-k triangles); it keeps the flip heuristic's triangles and OPTIMAL is false.
+On grids most of the gain comes at K = 0 to 3 anyway (choosing each cell's diagonal is free).</p>
 {HELP_POINT_INPUT}
 {HELP_OUTPUTS}
 <p>Also: DELAUNAY_LOCAL_MINIMA (the Delaunay TIN's count under the objective's hull rule, for
