@@ -61,7 +61,8 @@ void structure(Run& run, const optimaltin::Point* input, std::size_t n, int k,
   run.t_subdivision = seconds_since(t0);
 }
 
-py::dict structure_dict(const Run& run) {
+// with_candidates: also every candidate triangle, its order and whether it survived (for tests).
+py::dict structure_dict(const Run& run, bool with_candidates) {
   const auto& s = run.subdivision;
   std::vector<std::int32_t> sizes, components;
   for (const auto& r : s.regions) sizes.push_back(r.dt_triangles), components.push_back(r.components());
@@ -71,11 +72,13 @@ py::dict structure_dict(const Run& run) {
   for (auto a : s.triangle_alive) triangles += a;
   py::dict out;
   out["region_triangles"] = to_numpy(std::move(sizes), {len});
-  const auto& c = run.candidates;
-  auto nc = static_cast<py::ssize_t>(c.num_triangles());
-  out["candidate_triangles"] = to_numpy(to_original(run, c.triangles), {nc, 3});
-  out["candidate_orders"] = to_numpy(std::vector<std::int32_t>(c.orders), {nc});
-  out["candidate_alive"] = to_numpy(std::vector<std::uint8_t>(s.triangle_alive), {nc});
+  if (with_candidates) {
+    const auto& c = run.candidates;
+    auto nc = static_cast<py::ssize_t>(c.num_triangles());
+    out["candidate_triangles"] = to_numpy(to_original(run, c.triangles), {nc, 3});
+    out["candidate_orders"] = to_numpy(std::vector<std::int32_t>(c.orders), {nc});
+    out["candidate_alive"] = to_numpy(std::vector<std::uint8_t>(s.triangle_alive), {nc});
+  }
   out["region_components"] = to_numpy(std::move(components), {len});
   py::dict stats;
   stats["candidate_edges"] = run.candidates.num_edges();
@@ -148,11 +151,12 @@ void bind_orderk(py::module_& m) {
           py::gil_scoped_release release;
           structure(run, points, n, k, monitor);
         }
-        return structure_dict(run);
+        return structure_dict(run, true);
       },
       py::arg("xy"), py::arg("k"), py::arg("progress") = py::none(),
       py::arg("is_canceled") = py::none(),
       "Fixed edges and regions of the order-k triangulations: region sizes in Delaunay triangles, "
+      "the candidate triangles (their order, whether they survived the pruning), "
       "components inside each region, and counts.");
 
   m.def(
@@ -179,7 +183,7 @@ void bind_orderk(py::module_& m) {
               static_cast<optimaltin::OrderKObjective>(objective), hull_minima, monitor);
           run.t_optimize = seconds_since(t0);
         }
-        py::dict out = structure_dict(run);
+        py::dict out = structure_dict(run, false);
         const auto& c = run.candidates;
         std::vector<std::int32_t> tri, orders;
         for (std::int32_t t : run.solution.triangles) {
