@@ -42,9 +42,10 @@ solved to proven optimality in time keeps the best solution found (or, for fewes
 triangles of a flip heuristic; for length, its Delaunay triangles), OPTIMAL is then false and the log
 names the face.</p>
 <p><b>Exact grids</b> (every cell cocircular) are the hard case: from K = 4 or 5 nearly every
-Delaunay edge can be crossed, the whole grid becomes one face too large for the integer program
-(more than 50 000 order-k triangles); it keeps the flip heuristic's triangles and OPTIMAL is false.
-On grids most of the gain comes at K = 0 to 3 anyway (choosing each cell's diagonal is free).</p>
+Delaunay edge can be crossed and the whole grid becomes one face, too large for the integer program
+(Meuse 5 m grid: 3.4 million order-k triangles) or too hard for it within TIME_LIMIT (Maungawhau:
+61 336); it keeps the flip heuristic's triangles and OPTIMAL is false. On grids most of the gain
+comes at K = 0 to 3 anyway (choosing each cell's diagonal is free).</p>
 {HELP_POINT_INPUT}
 {HELP_OUTPUTS}
 <p>Also: DELAUNAY_LOCAL_MINIMA (the Delaunay TIN's count under the objective's hull rule, for

@@ -23,8 +23,10 @@ OBJECTIVES = ("fewest local minima", "least total edge length")
 
 #: Faces with more order-k triangles than this are not given to the integer program (its memory
 #: grows far faster than the face); they keep a heuristic solution and OPTIMAL becomes false.
-#: Exact grids at K >= 5 merge into such faces (nearly every Delaunay edge is crossed).
-MAX_INTEGER_PROGRAM_TRIANGLES = 50_000
+#: The Meuse grid at K >= 4 merges into such a face of 3.4 M (nearly every Delaunay edge is
+#: crossed); a LiDAR face of 59 299 at K = 8 solves in 5 s, the 61 336 of the Maungawhau grid at
+#: K = 4 finds no solution in 120 s (the time limit then decides); 61 k take about 250 MiB.
+MAX_INTEGER_PROGRAM_TRIANGLES = 250_000
 
 
 @dataclass
