@@ -67,9 +67,15 @@ Adjacency delaunay_adjacency(const Triangulation& dt, std::size_t n) {
 
 // What one edge's sweeps produce: admissible triangles to record and edges to enqueue (each
 // with the third vertex of a triangle through it, the seed of its own sweep).
+// A side of a triangle found: the edge a-b, the triangle's third vertex (the seed of the edge's
+// own sweep) and the edge's id if it was already known when the sweep ran (else -1).
+struct FoundSide {
+  std::int32_t a, b, apex, id;
+};
+
 struct EdgeResult {
   std::vector<std::int32_t> triangles, orders;
-  std::vector<std::array<std::int32_t, 3>> edges;  // two per triangle found
+  std::vector<FoundSide> edges;                     // two per triangle found
   std::vector<std::int32_t> dead;                   // swept edges with a side without triangle
   void clear() { triangles.clear(), orders.clear(), edges.clear(), dead.clear(); }
 };
@@ -77,8 +83,8 @@ struct EdgeResult {
 // The sweeps of one edge. Read-only on the points and the Delaunay graph; one Sweeper per thread.
 class Sweeper {
  public:
-  Sweeper(const Point* points, const Adjacency& adj, std::size_t n, int k)
-      : p_(points), adj_(adj), k_(k), mark_(n, 0), outside_(n, 0), queued_(n, 0),
+  Sweeper(const Point* points, const Adjacency& adj, const EdgeMap& map, std::size_t n, int k)
+      : p_(points), adj_(adj), map_(map), k_(k), mark_(n, 0), outside_(n, 0), queued_(n, 0),
         empty_mark_(n, 0), side_stamp_(n, 0), side_(n, 0), key_(n), key_err_(n) {}
 
   // Appends to `out` the admissible triangles on both sides of a-b and the edges to go on with;
@@ -248,8 +254,9 @@ class Sweeper {
       if (order > k_ || empty_mark_[r] != empty_stamp_) continue;
       ++found;
       // Counter-clockwise (b, a, r); record once, from the edge of its two smaller vertices.
-      out.edges.push_back({a, r, b});
-      out.edges.push_back({r, b, a});
+      // The map is only read while sweeps run (edges are added between rounds).
+      out.edges.push_back({a, r, b, map_.find(a, r)});
+      out.edges.push_back({r, b, a, map_.find(r, b)});
       if (r > a && r > b) {
         out.triangles.insert(out.triangles.end(), {b, a, r});
         out.orders.push_back(order);
@@ -260,6 +267,7 @@ class Sweeper {
 
   const Point* p_;
   const Adjacency& adj_;
+  const EdgeMap& map_;
   int k_;
   std::vector<std::uint32_t> mark_, outside_, queued_, empty_mark_, side_stamp_;
   std::uint32_t stamp_ = 0, queue_stamp_ = 0, empty_stamp_ = 0;
@@ -277,7 +285,7 @@ class Enumerator {
   Enumerator(const Point* points, std::size_t n, const Triangulation& dt, int k, int threads)
       : adj_(delaunay_adjacency(dt, n)), map_(n, static_cast<std::size_t>(k + 2)) {
     out_.k = k;
-    for (int t = 0; t < std::max(1, threads); ++t) sweepers_.emplace_back(points, adj_, n, k);
+    for (int t = 0; t < std::max(1, threads); ++t) sweepers_.emplace_back(points, adj_, map_, n, k);
   }
 
   OrderKCandidates run(const Triangulation& dt, Progress& progress) {
@@ -318,19 +326,17 @@ class Enumerator {
       for (const auto& r : results)
         for (std::int32_t e : r.dead) dead_[e] = 1;
       // A triangle with a dead side is in no triangulation: its other side is not enqueued
-      // for it (an edge's sweep finds all of its triangles, so a dead edge stays dead).
-      auto dead = [&](std::int32_t a, std::int32_t b) {
-        std::int32_t e = map_.find(a, b);
-        return e >= 0 && dead_[e];
-      };
+      // for it (an edge's sweep finds all of its triangles, so a dead edge stays dead). Edges
+      // not yet known are added; an edge first seen in this round is not dead yet.
+      auto dead = [&](const FoundSide& e) { return e.id >= 0 && dead_[e.id]; };
       for (const auto& r : results) {
         out_.triangles.insert(out_.triangles.end(), r.triangles.begin(), r.triangles.end());
         out_.orders.insert(out_.orders.end(), r.orders.begin(), r.orders.end());
         for (std::size_t j = 0; j < r.edges.size(); j += 2) {
-          const auto &e1 = r.edges[j], &e2 = r.edges[j + 1];
-          if (dead(e1[0], e1[1]) || dead(e2[0], e2[1])) continue;
-          add_edge(e1[0], e1[1], e1[2]);
-          add_edge(e2[0], e2[1], e2[2]);
+          const FoundSide &e1 = r.edges[j], &e2 = r.edges[j + 1];
+          if (dead(e1) || dead(e2)) continue;
+          if (e1.id < 0) add_edge(e1.a, e1.b, e1.apex);
+          if (e2.id < 0) add_edge(e2.a, e2.b, e2.apex);
         }
       }
       begin = end;
@@ -352,24 +358,32 @@ class Enumerator {
     return id;
   }
 
-  // Directed edge ids of the recorded triangles' sides. Triangles with a dead side, or a side
-  // never enqueued because another side was dead, are dropped: no triangulation uses them.
+  // Directed edge ids of the recorded triangles' sides (looked up in parallel: the map is only
+  // read). Triangles with a dead side, or a side never enqueued because another side was dead,
+  // are dropped: no triangulation uses them.
   void finish(OrderKCandidates& c) const {
-    std::size_t kept = 0;
+    std::size_t nt = c.num_triangles(), threads = sweepers_.size();
     c.triangle_edges.resize(c.triangles.size());
-    for (std::size_t t = 0; t < c.num_triangles(); ++t) {
-      std::int32_t sides[3];
-      bool usable = true;
-      for (int i = 0; i < 3 && usable; ++i) {
-        std::int32_t a = c.triangles[3 * t + i], b = c.triangles[3 * t + (i + 1) % 3];
-        std::int32_t e = map_.find(a, b);
-        usable = e >= 0 && !dead_[e];
-        sides[i] = 2 * e + (a < b ? 0 : 1);
-      }
-      if (!usable) continue;
+    std::vector<std::uint8_t> usable(nt, 1);
+    auto work = [&](std::size_t part) {
+      for (std::size_t t = part * nt / threads; t < (part + 1) * nt / threads; ++t)
+        for (int i = 0; i < 3; ++i) {
+          std::int32_t a = c.triangles[3 * t + i], b = c.triangles[3 * t + (i + 1) % 3];
+          std::int32_t e = map_.find(a, b);
+          if (e < 0 || dead_[e]) usable[t] = 0;
+          c.triangle_edges[3 * t + i] = 2 * e + (a < b ? 0 : 1);
+        }
+    };
+    std::vector<std::thread> pool;
+    for (std::size_t part = 1; part < threads; ++part) pool.emplace_back(work, part);
+    work(0);
+    for (auto& th : pool) th.join();
+    std::size_t kept = 0;
+    for (std::size_t t = 0; t < nt; ++t) {
+      if (!usable[t]) continue;
       for (int i = 0; i < 3; ++i) {
         c.triangles[3 * kept + i] = c.triangles[3 * t + i];
-        c.triangle_edges[3 * kept + i] = sides[i];
+        c.triangle_edges[3 * kept + i] = c.triangle_edges[3 * t + i];
       }
       c.orders[kept++] = c.orders[t];
     }
