@@ -458,7 +458,7 @@ class Bench:
 
     def ks(self, default):
         if self.args.ks:
-            return [int(k) for k in self.args.ks.split(",")]
+            return sorted({int(k) for k in self.args.ks.split(",")})  # the checks compare k with k - 1
         return list(default)
 
     def terrain(self):
