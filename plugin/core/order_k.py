@@ -160,6 +160,7 @@ def orderk(points, z=None, k=2, objective=OBJECTIVE_MINIMA, hull_minima=False, t
     tin = Tin(points, np.concatenate(pieces), optimal=report.optimal, progress=progress,
               is_canceled=is_canceled)
     delaunay = Tin(points, result["dt_triangles"], result["dt_halfedges"])
+    tin.on_hull = delaunay.on_hull  # same points, same hull (read off the half-edges: no hull pass)
     report.value = measure(tin, objective, hull_minima)
     report.delaunay_value = measure(delaunay, objective, hull_minima)
     if all(v is not None for v in face_values):
