@@ -17,7 +17,8 @@ EXTRA_OUTPUTS = (
      QgsProcessingOutputNumber),
     ("NUM_POLYGONS", "Polygons bounded by fixed edges", QgsProcessingOutputNumber),
     ("MAX_POLYGON_TRIANGLES", "Largest polygon, in Delaunay triangles", QgsProcessingOutputNumber),
-    ("EXACT_FALLBACK_FACES", "Faces solved by the integer program", QgsProcessingOutputNumber),
+    ("EXACT_FALLBACK_FACES", "Faces beyond the dynamic programs (integer program stage)",
+     QgsProcessingOutputNumber),
 )
 
 HELP = f"""
