@@ -270,19 +270,29 @@ def _certainly_outside(xy, i, j, k, o, cand):
     about 1000 times Shewchuk's static bound: True where the point is certainly not strictly
     inside (the sign is certain and negative, or on the circle is impossible to tell: then the
     point stays a candidate). Products near underflow keep the point a candidate."""
-    p = xy[cand]
-    adx, ady = xy[i, 0] - p[:, 0], xy[i, 1] - p[:, 1]
-    bdx, bdy = xy[j, 0] - p[:, 0], xy[j, 1] - p[:, 1]
-    cdx, cdy = xy[k, 0] - p[:, 0], xy[k, 1] - p[:, 1]
+    det, permanent = float_incircle(xy[i], xy[j], xy[k], xy[cand])
     with np.errstate(all="ignore"):
+        safe = np.isfinite(permanent) & (permanent > 1e-250)
+        return safe & (det * o < -1e-12 * permanent)
+
+
+def float_incircle(a, b, c, p):
+    """Floating-point in-circle determinant of (a, b, c, p) and its permanent (the sum of the
+    absolute values of its terms, which scales its rounding error); numpy arrays broadcast.
+    Only for filters: a sign is trusted where |det| is far above a small multiple of the
+    permanent, everything else is decided exactly."""
+    with np.errstate(all="ignore"):
+        ad, bd, cd = a - p, b - p, c - p
+        adx, ady = ad[..., 0], ad[..., 1]
+        bdx, bdy = bd[..., 0], bd[..., 1]
+        cdx, cdy = cd[..., 0], cd[..., 1]
         alift, blift, clift = adx * adx + ady * ady, bdx * bdx + bdy * bdy, cdx * cdx + cdy * cdy
         det = (alift * (bdx * cdy - cdx * bdy) + blift * (cdx * ady - adx * cdy)
                + clift * (adx * bdy - bdx * ady))
         permanent = ((np.abs(bdx * cdy) + np.abs(cdx * bdy)) * alift
                      + (np.abs(cdx * ady) + np.abs(adx * cdy)) * blift
                      + (np.abs(adx * bdy) + np.abs(bdx * ady)) * clift)
-        safe = np.isfinite(permanent) & (permanent > 1e-250)
-        return safe & (det * o < -1e-12 * permanent)
+    return det, permanent
 
 
 def _strictly_inside_count(pts, tri, candidates, stop_at_first=False, float_filter=True):

@@ -125,18 +125,8 @@ def _incircle_float_classes(xy, tris):
     vertices -- is ``unsure`` and is decided exactly by the caller.
     """
     a, b, c = xy[tris[:, 0]][:, None, :], xy[tris[:, 1]][:, None, :], xy[tris[:, 2]][:, None, :]
-    p = xy[None, :, :]
+    det, permanent = oracle.float_incircle(a, b, c, xy[None, :, :])
     with np.errstate(all="ignore"):
-        ad, bd, cd = a - p, b - p, c - p
-        adx, ady = ad[..., 0], ad[..., 1]
-        bdx, bdy = bd[..., 0], bd[..., 1]
-        cdx, cdy = cd[..., 0], cd[..., 1]
-        alift, blift, clift = adx * adx + ady * ady, bdx * bdx + bdy * bdy, cdx * cdx + cdy * cdy
-        det = (alift * (bdx * cdy - cdx * bdy) + blift * (cdx * ady - adx * cdy)
-               + clift * (adx * bdy - bdx * ady))
-        permanent = ((np.abs(bdx * cdy) + np.abs(cdx * bdy)) * alift
-                     + (np.abs(cdx * ady) + np.abs(adx * cdy)) * blift
-                     + (np.abs(adx * bdy) + np.abs(bdx * ady)) * clift)
         safe = np.isfinite(det) & np.isfinite(permanent) & (permanent > 1e-250)
         bound = 1e-12 * permanent
         inside = safe & (det > bound)

@@ -88,7 +88,6 @@ def test_matches_enumeration_of_all_triangulations():
 def test_candidate_triangles_are_exact_and_complete():
     """The native enumeration: exact orders, only admissible triangles, and every triangle of an
     optimal triangulation among them, on degenerate and generic inputs."""
-    rng = np.random.default_rng(3)
     for name, xy, z in INSTANCES[::2]:
         for k in (0, 2, 5):
             s = _native.orderk_structure(np.asarray(xy, float), k)
@@ -100,7 +99,6 @@ def test_candidate_triangles_are_exact_and_complete():
             for objective in ("minima", "length"):
                 _, best = ko.ilp_optimum(xy, z, k, objective)
                 assert {tuple(sorted(t)) for t in np.asarray(best).tolist()} <= set(found), name
-    del rng
 
 
 def test_order_one_regions_are_triangles_or_quadrilaterals():

@@ -50,6 +50,8 @@ import threading
 import time
 from pathlib import Path
 
+from bench_common import git_commit, status_mib
+
 REPO = Path(__file__).resolve().parents[2]
 BUILD = REPO / "build"
 NATIVE = BUILD / "native"
@@ -71,18 +73,10 @@ MIB = 1024.0 * 1024.0
 # ----------------------------------------------------------------------------------------------
 # Child mode: one Python-side measurement in this (fresh) process; prints one JSON line.
 
-def _status_mib(key):
-    """A line of /proc/self/status in MiB: VmRSS (now) or VmHWM (peak of this program image;
-    ru_maxrss would include the RSS of the parent at fork time, which the kernel carries over)."""
-    with open("/proc/self/status") as status:
-        for line in status:
-            if line.startswith(key + ":"):
-                return int(line.split()[1]) / 1024.0
-    return -1.0
 
 
 def _rss_mib():
-    return _status_mib("VmRSS")
+    return status_mib("VmRSS")
 
 
 def child(tool, path):
@@ -119,7 +113,7 @@ def child(tool, path):
         extra = {"triangle_version": getattr(triangle_lib, "__version__", "?")}
     else:
         raise SystemExit(f"unknown child tool {tool}")
-    peak = _status_mib("VmHWM")
+    peak = status_mib("VmHWM")
     print(json.dumps(dict(tool=tool, n=n, wall_s=t2 - t0, cpu_s=c2 - c0, triangles=triangles,
                           rss_before_mib=rss_before, peak_rss_mib=peak, numpy=np.__version__,
                           **extra)))
@@ -687,12 +681,6 @@ def points_gpkg(n):
     return path
 
 
-def git_commit():
-    try:
-        return subprocess.run(["git", "-C", str(REPO), "rev-parse", "--short", "HEAD"],
-                              capture_output=True, text=True).stdout.strip()
-    except OSError:
-        return ""
 
 
 def main():

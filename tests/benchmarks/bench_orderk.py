@@ -63,6 +63,8 @@ import threading
 import time
 from pathlib import Path
 
+from bench_common import git_commit, status_mib
+
 REPO = Path(__file__).resolve().parents[2]
 PLUGINS = REPO / "build" / "plugins"
 TERRAIN = REPO / ".." / "shared" / "data" / "terrain"
@@ -182,13 +184,6 @@ def native_info(plugins):
             "native_mtime": mtime.isoformat(timespec="seconds")}
 
 
-def _status_mib(key):
-    """VmRSS (now) or VmHWM (peak of this process image) in MiB."""
-    with open("/proc/self/status") as status:
-        for line in status:
-            if line.startswith(key + ":"):
-                return int(line.split()[1]) / 1024.0
-    return -1.0
 
 
 # ----------------------------------------------------------------------------------------------
@@ -241,7 +236,7 @@ def speed_child(spec_json, plugins):
     else:
         points = load_terrain(spec["dataset"], core)
     n, k, objective = len(points), spec["k"], spec["objective"]
-    rss_before = _status_mib("VmRSS")
+    rss_before = status_mib("VmRSS")
     walls, report, value = [], None, None
     budget = spec.get("repeat_budget_s", 20.0)
     for i in range(spec["repeat"]):
@@ -258,7 +253,7 @@ def speed_child(spec_json, plugins):
         del tin
         if sum(walls) > budget:
             break
-    orderk_peak = _status_mib("VmHWM")
+    orderk_peak = status_mib("VmHWM")
     dt_s, (tri, he) = best_time(lambda: _native.delaunay(points.xy), 3)
     out = dict(n=n, merged=points.merged, walls_s=walls, wall_s=min(walls), delaunay_s=dt_s,
                rss_before_mib=rss_before, orderk_vmhwm_mib=orderk_peak,
@@ -278,7 +273,7 @@ def speed_child(spec_json, plugins):
             lambda: _native.flip_minima_heuristic(points.xy, rank, tri, he, k, False), 1)
         out["flip_s"] = flip_s
         out["heuristic_minima"] = int(Tin(points, t2, h2).local_min.sum())
-    out["vmhwm_mib"] = _status_mib("VmHWM")
+    out["vmhwm_mib"] = status_mib("VmHWM")
     print(json.dumps(out), flush=True)
 
 
@@ -682,12 +677,6 @@ def flush():
     sys.stdout.flush()
 
 
-def git_commit():
-    try:
-        return subprocess.run(["git", "-C", str(REPO), "rev-parse", "--short", "HEAD"],
-                              capture_output=True, text=True).stdout.strip()
-    except OSError:
-        return ""
 
 
 def git_dirty():

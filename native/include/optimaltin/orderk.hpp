@@ -1,9 +1,10 @@
 // Optimal order-k Delaunay triangulations of a point set (Silveira & van Kreveld, sections 2-6).
 //
 // Three stages, each exact (every combinatorial decision by orient/incircle):
-//  1. order_k_candidates: every empty triangle with at most k points strictly inside its
-//     circumcircle that shares an edge, transitively, with the convex hull; in practice the
-//     O(k^2 n) order-k triangles of Lemma 3, found edge by edge by the pencil sweep of Lemma 2.
+//  1. order_k_candidates: the empty triangles with at most k points strictly inside their
+//     circumcircle that a triangulation can use (reached from the convex hull through edges with
+//     a triangle on each side); the O(k^2 n) order-k triangles of Lemma 3, found edge by edge by
+//     the pencil sweep of Lemma 2.
 //  2. order_k_subdivision: prune edges that cannot be in a triangulation, the fixed edges (Delaunay
 //     edges crossed by no surviving edge) and the polygons ("regions") they bound, with their
 //     components inside.
