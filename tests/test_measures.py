@@ -12,6 +12,7 @@ from optimal_tin import core
 from optimal_tin.core import _native, measures
 
 import oracle
+import stabbing_oracle as so
 import strategies as S
 
 SETTINGS = dict(deadline=None, suppress_health_check=[HealthCheck.too_slow,
@@ -361,8 +362,9 @@ def test_summary_recomputed(case):
     xy, z = points.xy, points.z
     s = tin.summary()
     expected_keys = {"NUM_POINTS", "NUM_TRIANGLES", "LOCAL_MINIMA", "LOCAL_MINIMA_WITH_HULL",
-                     "TOTAL_LENGTH", "MAX_ORDER", "MIN_ANGLE", "OPTIMAL"}
+                     "TOTAL_LENGTH", "MAX_ORDER", "MIN_ANGLE", "STABBING_NUMBER", "OPTIMAL"}
     assert set(s) == expected_keys
+    assert s["STABBING_NUMBER"] == so.stabbing_number(xy, tin.triangles)
     assert s["NUM_POINTS"] == len(xy)
     assert s["NUM_TRIANGLES"] == len(tin.triangles) == 2 * len(xy) - int(oracle.hull_mask(xy).sum()) - 2
     hull = oracle.hull_mask(xy)

@@ -6,6 +6,8 @@ namespace py = pybind11;
 void bind_delaunay(py::module_& m);
 void bind_flip(py::module_& m);
 void bind_orderk(py::module_& m);
+void bind_stabbing_bounds(py::module_& m);
+void bind_stabbing_heuristic(py::module_& m);
 
 PYBIND11_MODULE(_native, m) {
   m.doc() = "Native core of Optimal TIN (exact predicates, triangulations). "
@@ -13,4 +15,6 @@ PYBIND11_MODULE(_native, m) {
   bind_delaunay(m);
   bind_flip(m);
   bind_orderk(m);
+  bind_stabbing_bounds(m);
+  bind_stabbing_heuristic(m);
 }

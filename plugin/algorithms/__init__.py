@@ -1,7 +1,9 @@
 """Processing algorithms of the ``optimaltin`` provider, one module each."""
 from .delaunay_tin import DelaunayTinAlgorithm
+from .min_stabbing import MinStabbingAlgorithm
 from .orderk_tin import OrderKTinAlgorithm
 from .tin_statistics import TinStatisticsAlgorithm
 
 #: The provider's algorithms, in toolbox order.
-ALGORITHMS = (DelaunayTinAlgorithm, OrderKTinAlgorithm, TinStatisticsAlgorithm)
+ALGORITHMS = (DelaunayTinAlgorithm, OrderKTinAlgorithm, MinStabbingAlgorithm,
+              TinStatisticsAlgorithm)

@@ -55,6 +55,7 @@ OUTPUT = "OUTPUT"
 OUTPUT_EDGES = "OUTPUT_EDGES"
 OUTPUT_VERTICES = "OUTPUT_VERTICES"
 OUTPUT_MESH = "OUTPUT_MESH"
+OUTPUT_STAB = "OUTPUT_STAB"
 
 #: Values of DUPLICATES (the same numbers as core.DUPLICATES_*).
 DUPLICATE_OPTIONS = ("Error: stop and count them", "Merge: keep the lowest z",
@@ -65,6 +66,7 @@ LAYER_OUTPUTS = {
     OUTPUT: ("Triangles", "POLYGON Z", "triangles"),
     OUTPUT_EDGES: ("Edges", "LINESTRING Z", "edges"),
     OUTPUT_VERTICES: ("Vertices", "POINT Z", "vertices"),
+    OUTPUT_STAB: ("Stabbing lines (crossing the most edges)", "LINESTRING Z", "stab_lines"),
 }
 
 #: Results of every TIN algorithm (keys of ``Tin.summary()``).
@@ -76,6 +78,7 @@ SUMMARY_OUTPUTS = (
     ("TOTAL_LENGTH", "Total edge length (2D)", QgsProcessingOutputNumber),
     ("MAX_ORDER", "Maximum triangle order", QgsProcessingOutputNumber),
     ("MIN_ANGLE", "Smallest angle of any triangle (degrees)", QgsProcessingOutputNumber),
+    ("STABBING_NUMBER", "Most edges crossed by one axis-parallel line", QgsProcessingOutputNumber),
     ("OPTIMAL", "Proven optimal for the algorithm's objective", QgsProcessingOutputBoolean),
 )
 
@@ -126,8 +129,8 @@ layers (a plain path names the layer after the file when it is the only output t
 layers, Shapefile, GeoJSON, ...) go through QGIS's writers; Shapefile truncates
 <code>min_angle_deg</code> to 10 characters.</p>
 <p>Results: NUM_POINTS, NUM_TRIANGLES, LOCAL_MINIMA, LOCAL_MINIMA_WITH_HULL, TOTAL_LENGTH,
-MAX_ORDER, MIN_ANGLE and OPTIMAL (true when the TIN is proven optimal for the algorithm's
-objective).</p>
+MAX_ORDER, MIN_ANGLE, STABBING_NUMBER (the most edges one axis-parallel line through no input
+point crosses) and OPTIMAL (true when the TIN is proven optimal for the algorithm's objective).</p>
 <p>Everything is computed before anything is written: a canceled or failed run raises an error
 and leaves no output file behind.</p>
 """
@@ -262,7 +265,8 @@ class TinAlgorithmBase(QgsProcessingAlgorithm):
             description, _, _ = LAYER_OUTPUTS[name]
             kind = {OUTPUT: QgsProcessing.TypeVectorPolygon,
                     OUTPUT_EDGES: QgsProcessing.TypeVectorLine,
-                    OUTPUT_VERTICES: QgsProcessing.TypeVectorPoint}[name]
+                    OUTPUT_VERTICES: QgsProcessing.TypeVectorPoint,
+                    OUTPUT_STAB: QgsProcessing.TypeVectorLine}[name]
             is_optional = name in optional
             self.addParameter(QgsProcessingParameterFeatureSink(
                 name, description, kind, optional=is_optional, createByDefault=not is_optional))
@@ -541,7 +545,7 @@ class PointTinAlgorithm(TinAlgorithmBase):
             DUPLICATES, "Duplicate x,y points", options=list(DUPLICATE_OPTIONS), defaultValue=0))
         self.initExtraParameters()
         self.addLayerOutputParameters(self.LAYER_OUTPUT_NAMES,
-                                      optional=(OUTPUT_EDGES, OUTPUT_VERTICES))
+                                      optional=set(self.LAYER_OUTPUT_NAMES) - {OUTPUT})
         self.addParameter(QgsProcessingParameterFileDestination(
             OUTPUT_MESH, "Mesh", fileFilter="2DM (*.2dm);;UGRID (*.nc)", optional=True,
             createByDefault=False))
@@ -556,6 +560,11 @@ class PointTinAlgorithm(TinAlgorithmBase):
 
     def extraResults(self, tin):  # noqa: N802
         """Hook: values of the outputs declared in :meth:`initExtraOutputs`."""
+        return {}
+
+    def extraLayers(self, tin, names):  # noqa: N802
+        """Hook: gpkg_write.Layer objects of the algorithm's own layer outputs among ``names``
+        (declared by adding them to LAYER_OUTPUT_NAMES)."""
         return {}
 
     def triangulate(self, points, parameters, context, feedback):
@@ -584,6 +593,7 @@ class PointTinAlgorithm(TinAlgorithmBase):
             steps.pushInfo("Measuring the TIN")
             summary = measure(tin, steps)
             layers = self.tinLayers(tin, [p.name for p in plans], steps)
+            layers.update(self.extraLayers(tin, [p.name for p in plans]))
         except core.CanceledError as exc:
             raise QgsProcessingException("Canceled: nothing was written") from exc
         except core.InputError as exc:

@@ -13,7 +13,7 @@ VERTICES = "VERTICES"
 #: Integer fields of our own triangles output: the input feature ids of the corners.
 ID_FIELDS = ("v0", "v1", "v2")
 RESULTS = ("NUM_POINTS", "NUM_TRIANGLES", "LOCAL_MINIMA", "LOCAL_MINIMA_WITH_HULL",
-           "TOTAL_LENGTH", "MAX_ORDER", "MIN_ANGLE")
+           "TOTAL_LENGTH", "MAX_ORDER", "MIN_ANGLE", "STABBING_NUMBER")
 NEEDS_Z = ("LOCAL_MINIMA", "LOCAL_MINIMA_WITH_HULL")
 
 HELP = f"""
@@ -43,7 +43,9 @@ reported; otherwise the order in which vertices first appear in the layer.</p>
 <h3>Results</h3>
 <p>NUM_POINTS (vertices), NUM_TRIANGLES, LOCAL_MINIMA, LOCAL_MINIMA_WITH_HULL, TOTAL_LENGTH (2D),
 MAX_ORDER (most vertices strictly inside any triangle's circumcircle, decided exactly; 0 for a
-Delaunay TIN) and MIN_ANGLE (degrees). Hull vertices are the vertices on the boundary of the convex
+Delaunay TIN), MIN_ANGLE (degrees) and STABBING_NUMBER (the most edges crossed by one
+axis-parallel line through no vertex: one vertical line per gap between consecutive distinct x
+values, likewise horizontal; an edge counts when its ends lie strictly on opposite sides). Hull vertices are the vertices on the boundary of the convex
 hull of all vertices. A zero-area triangle is reported in a warning; it gives MIN_ANGLE 0 and
 does not count in MAX_ORDER.</p>
 {HELP_DEFINITIONS}

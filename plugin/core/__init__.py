@@ -14,6 +14,8 @@ from .errors import CanceledError, CollinearPointsError, DuplicatePointsError, I
 from .points import (DUPLICATE_RULES, DUPLICATES_ERROR, DUPLICATES_HIGHEST, DUPLICATES_LOWEST,
                      DUPLICATES_MEAN, PointSet, prepare_points)
 from .order_k import OBJECTIVE_LENGTH, OBJECTIVE_MINIMA, OBJECTIVES, OrderKReport, orderk
+from .stabbing import (METHOD_AUTO, METHOD_EXACT, METHOD_HEURISTIC, METHODS, StabbingReport,
+                       minstabbing)
 from .tin import Tin, delaunay, tin_from_triangles
 
 __all__ = [
@@ -21,4 +23,5 @@ __all__ = [
     "DUPLICATE_RULES", "DUPLICATES_ERROR", "DUPLICATES_HIGHEST", "DUPLICATES_LOWEST",
     "DUPLICATES_MEAN", "PointSet", "prepare_points", "Tin", "delaunay", "tin_from_triangles",
     "OBJECTIVE_LENGTH", "OBJECTIVE_MINIMA", "OBJECTIVES", "OrderKReport", "orderk",
+    "METHOD_AUTO", "METHOD_EXACT", "METHOD_HEURISTIC", "METHODS", "StabbingReport", "minstabbing",
 ]

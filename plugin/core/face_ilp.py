@@ -41,39 +41,10 @@ def solve_face(xy, rank, face, objective, time_limit):
     tri = face["triangles"]
     m = len(tri)
     start = time.monotonic()
-    a = tri.reshape(-1)
-    b = tri[:, [1, 2, 0]].reshape(-1)
-    owner = np.repeat(np.arange(m), 3)
-    lo, hi = np.minimum(a, b), np.maximum(a, b)
-    keys, edge = np.unique(lo.astype(np.int64) * (1 << 32) + hi, return_inverse=True)
-    forward = a < b  # the triangle lies on the left of lo -> hi
-    ne = len(keys)
-    fixed = face["fixed_sides"]
-    fkeys = np.minimum(fixed[:, 0], fixed[:, 1]).astype(np.int64) * (1 << 32) + np.maximum(
-        fixed[:, 0], fixed[:, 1])
-    fidx = np.searchsorted(keys, fkeys)
-    if len(fixed) and (np.any(fidx >= ne) or np.any(keys[np.minimum(fidx, ne - 1)] != fkeys)):
-        raise RuntimeError("a fixed side of an integer-program face has no triangle")
-    fixed_forward = np.zeros(ne, dtype=bool)  # face on the left of lo -> hi
-    fixed_backward = np.zeros(ne, dtype=bool)
-    fixed_forward[fidx[fixed[:, 0] < fixed[:, 1]]] = True
-    fixed_backward[fidx[fixed[:, 0] > fixed[:, 1]]] = True
-    is_fixed = fixed_forward | fixed_backward
-
-    # Rows: 2 per edge -- (left, right) for fixed edges, (left - right) for the others.
-    rows, cols, vals = [], [], []
-    side = np.where(forward, 0, 1)  # 0: triangle left of lo -> hi
-    fixed_tri = is_fixed[edge]
-    rows.append(2 * edge[fixed_tri] + side[fixed_tri])
-    cols.append(owner[fixed_tri])
-    vals.append(np.ones(fixed_tri.sum()))
-    free = ~fixed_tri
-    rows.append(2 * edge[free])
-    cols.append(owner[free])
-    vals.append(np.where(forward[free], 1.0, -1.0))
-    rhs = np.zeros(2 * ne)
-    rhs[0::2] = fixed_forward
-    rhs[1::2] = fixed_backward
+    system = TilingSystem(tri, face["fixed_sides"])
+    keys, edge, owner, side = system.keys, system.edge, system.owner, system.side
+    forward, is_fixed, ne = system.forward, system.is_fixed, len(system.keys)
+    fixed_tri, free = system.fixed_tri, ~system.fixed_tri
     nvar = m
     objective_coef = np.zeros(m)
     integrality = np.ones(m)
@@ -103,10 +74,7 @@ def solve_face(xy, rank, face, objective, time_limit):
         lower_bounds = np.concatenate([lower_bounds, np.zeros(ny)])
         upper_bounds = np.concatenate([upper_bounds, np.ones(ny)])
         nvar += ny
-    r = np.concatenate(rows)
-    c = np.concatenate(cols)
-    v = np.concatenate(vals)
-    constraints = [LinearConstraint(coo_matrix((v, (r, c)), shape=(2 * ne, nvar)).tocsr(), rhs, rhs)]
+    constraints = [system.constraint(nvar)]
     if objective != 1 and nvar > m:
         er, ec = extra_rows
         constraints.append(LinearConstraint(
@@ -122,7 +90,7 @@ def solve_face(xy, rank, face, objective, time_limit):
     if np.any(np.abs(x - np.round(x)) > 1e-6) or x.min() < -1e-6 or x.max() > 1 + 1e-6:
         raise RuntimeError("integer program returned a point outside the 0/1 bounds")
     chosen = x > 0.5
-    _verify_tiling(chosen, edge, owner, side, fixed_forward, fixed_backward, is_fixed)
+    system.verify(chosen)
     used = np.zeros(ne, dtype=bool)
     used[edge[chosen[owner]]] = True
     used &= ~is_fixed
@@ -155,13 +123,56 @@ def face_minima(rank, face, triangles):
     return int(np.count_nonzero(~lowered[np.unique(face["tokens"])]))
 
 
-def _verify_tiling(chosen, edge, owner, side, fixed_forward, fixed_backward, is_fixed):
-    """Check the rounded solution against the constraints in integers (proves it a tiling)."""
-    ne = len(is_fixed)
-    use = chosen[owner]
-    count = np.zeros((ne, 2), dtype=np.int64)
-    np.add.at(count, (edge[use], side[use]), 1)
-    ok_fixed = (count[:, 0] == fixed_forward) & (count[:, 1] == fixed_backward)
-    ok_free = count[:, 0] == count[:, 1]
-    if not np.all(np.where(is_fixed, ok_fixed, ok_free)):
-        raise RuntimeError("integer program returned triangles that do not tile the face")
+class TilingSystem:
+    """The tiling constraints over candidate triangles ``tri`` (CCW) of a region bounded by
+    ``fixed_sides`` (directed, region on the left): 2 rows per edge -- (left, right) sums equal
+    to the fixed sides' indicators for a fixed edge, left - right = 0 for the others."""
+
+    def __init__(self, tri, fixed_sides):
+        m = len(tri)
+        a = tri.reshape(-1)
+        b = tri[:, [1, 2, 0]].reshape(-1)
+        self.owner = np.repeat(np.arange(m), 3)
+        lo, hi = np.minimum(a, b), np.maximum(a, b)
+        self.keys, self.edge = np.unique(lo.astype(np.int64) * (1 << 32) + hi,
+                                         return_inverse=True)
+        self.forward = a < b  # the triangle lies on the left of lo -> hi
+        self.side = np.where(self.forward, 0, 1)
+        ne = len(self.keys)
+        fixed = np.asarray(fixed_sides, dtype=np.int64).reshape(-1, 2)
+        fkeys = np.minimum(fixed[:, 0], fixed[:, 1]) * (1 << 32) + np.maximum(fixed[:, 0],
+                                                                               fixed[:, 1])
+        fidx = np.searchsorted(self.keys, fkeys)
+        if len(fixed) and (np.any(fidx >= ne) or
+                           np.any(self.keys[np.minimum(fidx, ne - 1)] != fkeys)):
+            raise RuntimeError("a fixed side of an integer-program region has no triangle")
+        self.fixed_forward = np.zeros(ne, dtype=bool)  # region on the left of lo -> hi
+        self.fixed_backward = np.zeros(ne, dtype=bool)
+        self.fixed_forward[fidx[fixed[:, 0] < fixed[:, 1]]] = True
+        self.fixed_backward[fidx[fixed[:, 0] > fixed[:, 1]]] = True
+        self.is_fixed = self.fixed_forward | self.fixed_backward
+        self.fixed_tri = self.is_fixed[self.edge]
+
+    def constraint(self, nvar):
+        """The rows as a LinearConstraint over ``nvar`` variables (the triangles come first)."""
+        ne = len(self.keys)
+        ft, free = self.fixed_tri, ~self.fixed_tri
+        rows = np.concatenate([2 * self.edge[ft] + self.side[ft], 2 * self.edge[free]])
+        cols = np.concatenate([self.owner[ft], self.owner[free]])
+        vals = np.concatenate([np.ones(ft.sum()), np.where(self.forward[free], 1.0, -1.0)])
+        rhs = np.zeros(2 * ne)
+        rhs[0::2] = self.fixed_forward
+        rhs[1::2] = self.fixed_backward
+        matrix = coo_matrix((vals, (rows, cols)), shape=(2 * ne, nvar)).tocsr()
+        return LinearConstraint(matrix, rhs, rhs)
+
+    def verify(self, chosen):
+        """Check a rounded 0/1 solution against the rows in integers (proves it a tiling)."""
+        ne = len(self.keys)
+        use = chosen[self.owner]
+        count = np.zeros((ne, 2), dtype=np.int64)
+        np.add.at(count, (self.edge[use], self.side[use]), 1)
+        ok_fixed = (count[:, 0] == self.fixed_forward) & (count[:, 1] == self.fixed_backward)
+        ok_free = count[:, 0] == count[:, 1]
+        if not np.all(np.where(self.is_fixed, ok_fixed, ok_free)):
+            raise RuntimeError("integer program returned triangles that do not tile the region")

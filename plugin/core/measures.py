@@ -63,3 +63,28 @@ def triangle_attributes(xy, z, triangles):
     """
     from . import _native
     return _native.triangle_shapes(xy, z, triangles)
+
+
+def stab_loads(xy, edges):
+    """Crossings of every axis-parallel stab: ``((x_values, vertical), (y_values, horizontal))``.
+
+    The stabs are the lines through no input point, one per gap between consecutive distinct
+    coordinates: vertical stab ``g`` lies between ``x_values[g]`` and ``x_values[g + 1]``. An
+    edge crosses a stab when its endpoints are strictly on opposite sides, so an edge whose ends
+    have coordinate ranks ``r < s`` crosses gaps ``r .. s - 1``: a difference array. Exact (only
+    comparisons of the input doubles).
+    """
+    result = []
+    for axis in (0, 1):
+        values, rank = np.unique(xy[:, axis], return_inverse=True)
+        ends = rank[edges]
+        lo, hi = ends.min(axis=1), ends.max(axis=1)
+        size = len(values)
+        change = np.bincount(lo, minlength=size) - np.bincount(hi, minlength=size)
+        result.append((values, np.cumsum(change)[:size - 1].astype(np.int64)))
+    return tuple(result)
+
+
+def stabbing_number(loads):
+    """The largest load over both axes of ``stab_loads`` (0 when there is no stab)."""
+    return int(max([0] + [int(l.max()) for _, l in loads if len(l)]))

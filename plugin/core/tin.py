@@ -12,8 +12,8 @@ except ImportError as exc:  # say what to do instead of a puzzling partial-impor
         "(it must be built for /usr/bin/python3, the one QGIS runs): run `make build` "
         f"(or `make install`) in the repository ({exc})") from exc
 from .errors import CanceledError, CollinearPointsError, DuplicatePointsError, InputError
-from .measures import (edge_lengths, edges_from_triangles, local_minima, triangle_attributes,
-                       vertex_degrees)
+from .measures import (edge_lengths, edges_from_triangles, local_minima, stab_loads,
+                       stabbing_number, triangle_attributes, vertex_degrees)
 from .points import PointSet, prepare_points
 
 
@@ -88,13 +88,22 @@ class Tin:
         return _call_native(_native.triangle_orders, self.xy, self.triangles, **self._callbacks)
 
     @cached_property
+    def stab_loads(self):
+        """Edges crossing each axis-parallel stab (``measures.stab_loads``)."""
+        return stab_loads(self.xy, self.edges)
+
+    @cached_property
+    def stabbing_number(self):
+        return stabbing_number(self.stab_loads)
+
+    @cached_property
     def attributes(self):
         return triangle_attributes(self.xy, self.z, self.triangles)
 
     #: The measures behind ``summary()``, computed one at a time so that a cancel is seen between
     #: them (each takes well under a second at 1e6 points).
     MEASURES = ("edges", "edge_lengths", "degree", "on_hull", "local_min_with_hull", "local_min",
-                "order", "attributes")
+                "order", "attributes", "stab_loads")
 
     def summary(self, progress=None, is_canceled=None):
         """The outputs every algorithm reports (names as in the Processing results).
@@ -116,6 +125,7 @@ class Tin:
             "TOTAL_LENGTH": math.fsum(self.edge_lengths),
             "MAX_ORDER": int(self.order.max()) if len(self.order) else 0,
             "MIN_ANGLE": float(self.attributes["min_angle_deg"].min()) if len(self.triangles) else 0.0,
+            "STABBING_NUMBER": self.stabbing_number,
             "OPTIMAL": bool(self.optimal),
         }
 

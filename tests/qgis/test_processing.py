@@ -532,7 +532,7 @@ def test_tinstatistics_on_our_output_reproduces_the_figures(tmp_path):
     measured = run("tinstatistics", {"INPUT": made["OUTPUT"],
                                      "OUTPUT_VERTICES": "TEMPORARY_OUTPUT"})
     for key in ("NUM_POINTS", "NUM_TRIANGLES", "LOCAL_MINIMA", "LOCAL_MINIMA_WITH_HULL",
-                "TOTAL_LENGTH", "MAX_ORDER", "MIN_ANGLE"):
+                "TOTAL_LENGTH", "MAX_ORDER", "MIN_ANGLE", "STABBING_NUMBER"):
         assert measured[key] == made[key], key
     assert "OPTIMAL" not in measured
     v = layer_arrays(measured["OUTPUT_VERTICES"], ["fid_in", "local_min"])
