@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "optimaltin/measures.hpp"
+#include "optimaltin/order_walk.hpp"
 
 namespace optimaltin {
 namespace {
@@ -86,24 +87,7 @@ class FlipHeuristic {
                 Progress& progress)
       : p_(points), rank_(rank), k_(k), two_flips_(two_flips), progress_(progress),
         tri_(dt.triangles), half_(dt.halfedges), out_(n, -1), lower_(n, 0), counted_(n, 1),
-        mark_(n, 0), queued_(n, 0) {
-    // Fixed CSR adjacency of dt: the spatial index of the order count. Each interior edge has
-    // two half-edges (one per direction); a hull edge has one, so add its reverse too.
-    std::vector<std::int32_t> degree(n + 1, 0);
-    for (std::size_t e = 0; e < tri_.size(); ++e) {
-      ++degree[tri_[e]];
-      if (half_[e] < 0) ++degree[tri_[next_halfedge(static_cast<std::int32_t>(e))]];
-    }
-    start_.assign(n + 1, 0);
-    for (std::size_t v = 0; v < n; ++v) start_[v + 1] = start_[v] + degree[v];
-    adj_.resize(start_[n]);
-    std::vector<std::int32_t> fill(start_.begin(), start_.end() - 1);
-    for (std::size_t i = 0; i < tri_.size(); ++i) {
-      auto e = static_cast<std::int32_t>(i);
-      std::int32_t u = tri_[e], w = tri_[next_halfedge(e)];
-      adj_[fill[u]++] = w;
-      if (half_[e] < 0) adj_[fill[w]++] = u;
-    }
+        mark_(n, 0), queued_(n, 0), walk_(points, n, dt) {
     // out_[v]: an outgoing half-edge of v; for a hull vertex its outgoing hull half-edge, the
     // most clockwise one, so that a counter-clockwise walk from it covers the whole fan.
     for (std::size_t i = 0; i < tri_.size(); ++i) {
@@ -156,30 +140,9 @@ class FlipHeuristic {
     return stamp_;
   }
 
-  // Number of points strictly inside the circumcircle of ccw a, b, c, or k + 1 as soon as it
-  // exceeds k. Depth-first walk over dt's edges through the points inside or on the circle: they
-  // are connected (docs/algorithms/orderktin.md, "closed disks are Delaunay-connected"), so the walk sees every point inside.
+  // Order of ccw a, b, c, or k + 1 as soon as it exceeds k (order_walk.hpp, over dt).
   int order(std::int32_t a, std::int32_t b, std::int32_t c) {
-    std::uint32_t s = new_stamp();
-    const Point &pa = p_[a], &pb = p_[b], &pc = p_[c];
-    mark_[a] = s;
-    stack_.assign(1, a);
-    int count = 0;
-    while (!stack_.empty()) {
-      std::int32_t u = stack_.back();
-      stack_.pop_back();
-      progress_.tick(fraction_);
-      for (std::int32_t i = start_[u]; i < start_[u + 1]; ++i) {
-        std::int32_t w = adj_[i];
-        if (mark_[w] == s) continue;
-        mark_[w] = s;
-        int side = (w == b || w == c) ? 0 : incircle(pa, pb, pc, p_[w]);
-        if (side < 0) continue;
-        if (side > 0 && ++count > k_) return count;
-        stack_.push_back(w);
-      }
-    }
-    return count;
+    return walk_.order(a, b, c, k_, [this] { progress_.tick(fraction_); });
   }
 
   // Largest order of the given ccw triangles, or k + 1 as soon as one exceeds k.
@@ -361,16 +324,16 @@ class FlipHeuristic {
   int k_;
   bool two_flips_;
   Progress& progress_;
-  std::vector<std::int32_t> start_, adj_;          // dt adjacency (CSR), never changes
   std::vector<std::int32_t> tri_, half_;           // the current mesh
   std::vector<std::int32_t> out_;                  // one outgoing half-edge per vertex
   std::vector<std::int32_t> lower_;                // number of lower neighbours per vertex
   std::vector<std::uint8_t> counted_;              // may count as a minimum (hull rule)
-  std::vector<std::uint32_t> mark_;                // visit stamps (order walk, rings)
+  std::vector<std::uint32_t> mark_;                // visit stamps (rings)
   std::uint32_t stamp_ = 0;
   std::vector<std::int32_t> stack_;
   std::vector<std::uint8_t> queued_;
   std::deque<std::int32_t> queue_;
+  OrderWalk walk_;                                 // order counts over dt
   double fraction_ = 0.0;
 };
 

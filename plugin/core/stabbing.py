@@ -33,9 +33,9 @@ from .tin import Tin, _call_native, delaunay
 
 METHOD_EXACT, METHOD_HEURISTIC, METHOD_AUTO = 0, 1, 2
 METHODS = (METHOD_EXACT, METHOD_HEURISTIC, METHOD_AUTO)
-#: METHOD = auto runs the integer program up to this many points (about 10 s here; see
+#: METHOD = auto runs the integer program up to this many points (seconds on clustered input; see
 #: docs/stabbing-results.md for how the time grows).
-AUTO_EXACT_MAX_POINTS = 60
+AUTO_EXACT_MAX_POINTS = 40
 #: The exact method enumerates the empty triangles (O(n^3) time, ~n^2 triangles): above this
 #: many points it keeps the heuristic's result and says so.
 EXACT_MAX_POINTS = 600
@@ -43,8 +43,9 @@ EXACT_MAX_POINTS = 600
 REDUCED_IP_MAX_POINTS = 200
 #: Share of TIME_LIMIT the heuristic gives the reduced-edge integer program.
 REDUCED_IP_TIME_SHARE = 0.25
-#: The BER-style construction is tried up to this many points (it is the slow start).
-GREEDY_MAX_POINTS = 200_000
+#: The BER-style construction is tried up to this many points (its queue re-scores candidates
+#: once per bound level they wait through: ~1 s at 1e4 points, ~20 s at 1e5).
+GREEDY_MAX_POINTS = 20_000
 
 
 @dataclass

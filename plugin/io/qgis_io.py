@@ -122,7 +122,8 @@ def srs_from_crs(crs):
 # Feature sinks (every destination that is not a GeoPackage)
 
 def qgs_fields(fields):
-    """QgsFields for an ordered ``{name: numpy array}`` (int64 -> LongLong, other ints -> Int)."""
+    """QgsFields for an ordered ``{name: numpy array}`` (int64 -> LongLong, other ints -> Int,
+    strings and objects -> String, the rest Double)."""
     out = QgsFields()
     for name, values in fields.items():
         kind = np.asarray(values).dtype
@@ -131,6 +132,8 @@ def qgs_fields(fields):
         elif np.issubdtype(kind, np.integer):
             wide = kind.itemsize > 4 or kind == np.uint32
             out.append(QgsField(name, QVariant.LongLong if wide else QVariant.Int))
+        elif kind.kind in "UO":
+            out.append(QgsField(name, QVariant.String))
         else:
             out.append(QgsField(name, QVariant.Double))
     return out
