@@ -179,3 +179,20 @@ def test_progress_reaches_one_and_is_monotone():
     core.minstabbing(pts, method=core.METHOD_HEURISTIC, progress=seen.append)
     assert seen and seen[-1] == 1.0
     assert all(0.0 <= a <= b <= 1.0 for a, b in zip(seen, seen[1:]))
+
+
+def test_degenerate_input_errors():
+    with pytest.raises(core.CollinearPointsError):
+        core.minstabbing(_points(np.array([[0.0, 0], [1, 1], [2, 2], [3, 3]])))
+    xy = np.array([[0.0, 0], [1, 0], [0, 1], [0, 1]])
+    with pytest.raises(core.DuplicatePointsError):
+        core.minstabbing(_points(xy))
+
+
+def test_exact_above_its_size_limit_keeps_the_heuristic_and_says_so():
+    from optimal_tin.core import stabbing
+    xy = ko.random_points(np.random.default_rng(9), stabbing.EXACT_MAX_POINTS + 1)
+    messages = []
+    tin = core.minstabbing(_points(xy), method=core.METHOD_EXACT, log=messages.append)
+    assert any("skipped" in m for m in messages)
+    assert tin.report.method == "exact" and tin.report.stabbing_number >= tin.report.lower_bound

@@ -38,7 +38,7 @@ METHODS = (METHOD_EXACT, METHOD_HEURISTIC, METHOD_AUTO)
 AUTO_EXACT_MAX_POINTS = 40
 #: The exact method enumerates the empty triangles (O(n^3) time, ~n^2 triangles): above this
 #: many points it keeps the heuristic's result and says so.
-EXACT_MAX_POINTS = 600
+EXACT_MAX_POINTS = 250
 #: The heuristic's reduced-edge integer program is tried up to this many points.
 REDUCED_IP_MAX_POINTS = 200
 #: Share of TIME_LIMIT the heuristic gives the reduced-edge integer program.

@@ -6,7 +6,7 @@
 // Definitions (stabs.hpp): for the set E' of inserted edges and a stab S, ends(S) = number of
 // distinct endpoints of edges of E' crossing S. The L edges of a triangulation crossing S, in
 // order along S, each share an endpoint with the next (they bound a common triangle), so they
-// have L + 1 distinct endpoints; hence a triangulation containing E' has load >= ends(S) - 1 on
+// have at most L + 1 distinct endpoints; hence a triangulation containing E' has load >= ends(S) - 1 on
 // S, and LB(S) = max(base(S), ends(S) - 1) bounds its load from below, base(S) being a bound
 // supplied by the caller (the bridge bound of Theorem 3, or 0).
 //
@@ -26,8 +26,9 @@
 // constructed).
 //
 // Cost: O(m log m) to sort, O(log n) per scoring, and one scoring per candidate and level it
-// waits (the scores rise with the level: up to m times the final level, the dominant term); the grid cells a segment passes (few for short candidates, O(sqrt n) for
-// long ones); the constrained triangulation, O(n log n) expected.
+// waits (the scores rise with the level: up to m times the final level, the dominant term);
+// the grid cells a segment passes (few for short candidates, O(sqrt n) for long ones); the
+// constrained triangulation, O(n log n) expected.
 // Exactness: length ties by exact squared-distance comparison (floating filter, CGAL fallback);
 // crossings and points on segments by exact orient; ranges by comparing input coordinates. The
 // grids only propose candidates: their cell ranges are padded by one cell, so rounding in the
