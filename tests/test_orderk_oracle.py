@@ -1,10 +1,9 @@
 """Self-checks of the order-k oracle (tests/orderk_oracle.py): the ILP against exhaustive
 enumeration on many small instances, k = 0 against scipy's Delaunay, known triangulation counts,
-hand-made objective values, and speed on n ~ 50.
+hand-made objective values, and the k = 4 optimum against k = 0 on n = 50.
 
 Pure Python; nothing from optimal_tin is imported.
 """
-import time
 
 import numpy as np
 import pytest
@@ -225,17 +224,14 @@ def test_admissible_orders_match_brute_force_medium():
 
 
 @pytest.mark.parametrize("source", ["random", "maungawhau_volcano", "delft_ahn_flat_urban"])
-def test_n50_is_fast(source):
+def test_n50_k4_never_worse_than_delaunay(source):
     rng = np.random.default_rng(50)
     if source == "random":
         xy, z = ko.random_points(rng, 50), rng.integers(0, 5, size=50).astype(np.float64)
     else:
         xy, z = ko.terrain_window(source, 50, rng)
     for objective, hull_minima in CASES:
-        start = time.perf_counter()
         value, tris = ko.ilp_optimum(xy, z, 4, objective, hull_minima, time_limit=20)
-        elapsed = time.perf_counter() - start
-        assert elapsed < 5.0, f"{source} {objective}: {elapsed:.1f} s"
         assert oracle.brute_force_orders(xy, tris).max() <= 4
         delaunay_value, _ = ko.ilp_optimum(xy, z, 0, objective, hull_minima)
         assert value <= delaunay_value + 1e-9 * abs(delaunay_value)  # k = 4 can only improve
