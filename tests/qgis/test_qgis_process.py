@@ -8,6 +8,7 @@ import json
 import os
 import signal
 import subprocess
+import threading
 import time
 
 import numpy as np
@@ -104,13 +105,24 @@ def test_sigint_cancels_and_leaves_nothing(env, tmp_path):
     process = subprocess.Popen(
         [QGIS_PROCESS, "run", "optimaltin:delaunaytin", f"--INPUT={source}", f"--OUTPUT={out}",
          f"--OUTPUT_EDGES={out}", f"--OUTPUT_VERTICES={out}"],
-        env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(3.0)  # start-up ~1 s, then ~30 s of work at 1e6 points: well inside it
+        env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, bufsize=0)
+    # Signal once the algorithm runs: qgis_process ignores SIGINT while it starts up (~1.5 s,
+    # longer on a busy machine), and the triangulation then has ~30 s of work left.
+    printed = []
+    reader = threading.Thread(target=lambda: printed.extend(iter(lambda: process.stdout.read(1),
+                                                                 "")))
+    reader.start()
+    deadline = time.monotonic() + 120
+    while "Triangulating" not in "".join(printed) and time.monotonic() < deadline:
+        assert process.poll() is None, "finished before the signal: make the input larger"
+        time.sleep(0.05)
     assert process.poll() is None, "finished before the signal: make the input larger"
     sent = time.monotonic()
     process.send_signal(signal.SIGINT)
-    stdout, stderr = process.communicate(timeout=60)
+    process.wait(timeout=60)
     elapsed = time.monotonic() - sent
+    reader.join(timeout=10)
+    stdout, stderr = "".join(printed), process.stderr.read()
     assert process.returncode == 1, stdout[-2000:] + stderr[-2000:]
     assert "Canceled" in stdout + stderr
     assert elapsed < 2.5  # the algorithm stops within ~1 s; QGIS's exit takes the rest
