@@ -3,8 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <chrono>
-#include <cstdio>
 #include <map>
 #include <random>
 #include <set>
@@ -321,15 +319,4 @@ TEST(StabbingBounds, RejectsDegenerateInput) {
   EXPECT_THROW(bridge_bounds(line.data(), line.size()), CollinearError);
   std::vector<Point> dup = {{0, 0}, {1, 0}, {0, 1}, {1, 0}};
   EXPECT_THROW(bridge_bounds(dup.data(), dup.size()), DuplicateError);
-}
-
-// Timing check, not a test: run with --gtest_also_run_disabled_tests.
-TEST(StabbingBounds, DISABLED_TimingMillionPoints) {
-  std::mt19937 rng(7);
-  std::vector<Point> p = random_reals(rng, 1000000);
-  auto t0 = std::chrono::steady_clock::now();
-  StabBounds b = bridge_bounds(p.data(), p.size());
-  double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("bridge_bounds, 1e6 uniform points: %.3f s (%zu + %zu stabs)\n", s,
-              b.vertical.size(), b.horizontal.size());
 }
