@@ -12,9 +12,10 @@ export QT_QPA_PLATFORM ?= offscreen
 
 APT_PACKAGES := qgis python3-qgis qgis-providers python3-gdal gdal-bin python3-shapely \
 	python3-numpy python3-scipy pybind11-dev python3-pybind11 libcgal-dev python3-pytest \
-	python3-hypothesis cmake g++ make xvfb sqlite3 libsqlite3-dev libgtest-dev
+	python3-hypothesis cmake g++ make xvfb sqlite3 libsqlite3-dev libgtest-dev libgmp-dev \
+	libmpfr-dev
 
-.PHONY: all deps build stage install demo test test-native test-python bench bench-delaunay bench-io bench-orderk bench-stabbing clean
+.PHONY: all deps build stage install demo test test-native test-python bench bench-delaunay bench-io bench-orderk bench-mwt bench-stabbing clean
 
 all: build
 
@@ -78,7 +79,7 @@ test-native:
 test-python:
 	$(PYTHON) -m pytest -q tests
 
-bench: bench-delaunay bench-io bench-orderk bench-stabbing
+bench: bench-delaunay bench-io bench-orderk bench-mwt bench-stabbing
 
 bench-delaunay: deps build
 	$(PYTHON) tests/benchmarks/bench_delaunay.py
@@ -88,6 +89,9 @@ bench-io: deps build
 
 bench-orderk: deps build
 	$(PYTHON) tests/benchmarks/bench_orderk.py
+
+bench-mwt: deps build
+	$(PYTHON) tests/benchmarks/bench_mwt.py
 
 bench-stabbing: deps build
 	$(PYTHON) tests/benchmarks/bench_stabbing.py

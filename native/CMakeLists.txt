@@ -18,7 +18,8 @@ file(GLOB CORE_SOURCES CONFIGURE_DEPENDS src/*.cpp)
 add_library(optimaltin_core STATIC ${CORE_SOURCES})
 target_include_directories(optimaltin_core PUBLIC include)
 find_package(Threads REQUIRED)
-target_link_libraries(optimaltin_core PUBLIC CGAL::CGAL Threads::Threads)
+# GMP and MPFR: exact sums of square roots (radical_sum.cpp).
+target_link_libraries(optimaltin_core PUBLIC CGAL::CGAL Threads::Threads gmpxx gmp mpfr)
 # No semantic interposition: header predicates inline instead of going through the PLT.
 target_compile_options(optimaltin_core PRIVATE -Wall -Wextra -fno-semantic-interposition)
 

@@ -5,6 +5,7 @@ namespace py = pybind11;
 
 void bind_delaunay(py::module_& m);
 void bind_flip(py::module_& m);
+void bind_mwt(py::module_& m);
 void bind_orderk(py::module_& m);
 void bind_stabbing_bounds(py::module_& m);
 void bind_stabbing_heuristic(py::module_& m);
@@ -14,6 +15,7 @@ PYBIND11_MODULE(_native, m) {
             "Use the optimal_tin.core façade rather than this module directly.";
   bind_delaunay(m);
   bind_flip(m);
+  bind_mwt(m);
   bind_orderk(m);
   bind_stabbing_bounds(m);
   bind_stabbing_heuristic(m);

@@ -1,9 +1,10 @@
 """Processing algorithms of the ``optimaltin`` provider, one module each."""
 from .delaunay_tin import DelaunayTinAlgorithm
 from .min_stabbing import MinStabbingAlgorithm
+from .mwt import MwtAlgorithm
 from .orderk_tin import OrderKTinAlgorithm
 from .tin_statistics import TinStatisticsAlgorithm
 
 #: The provider's algorithms, in toolbox order.
-ALGORITHMS = (DelaunayTinAlgorithm, OrderKTinAlgorithm, MinStabbingAlgorithm,
+ALGORITHMS = (DelaunayTinAlgorithm, OrderKTinAlgorithm, MwtAlgorithm, MinStabbingAlgorithm,
               TinStatisticsAlgorithm)

@@ -444,8 +444,10 @@ class TinAlgorithmBase(QgsProcessingAlgorithm):
     # -- input ------------------------------------------------------------------------------
 
     def readPoints(self, parameters, context, feedback, input_name=INPUT, z_name=Z_FIELD,
-                   duplicates_name=DUPLICATES, what="INPUT"):
+                   duplicates_name=DUPLICATES, what="INPUT", z_required=True):
         """Validate and read a point layer into a ``core.PointSet``; returns (points, crs).
+
+        Without ``z_required`` a layer with no elevation (no Z, no Z_FIELD) gets z = 0.
 
         The layer is read from its file (GeoPackage or Shapefile, else exported to a temporary
         GeoPackage by QGIS) with ``ogr_read.read_points``; all checks QGIS does not do are here.
@@ -477,7 +479,7 @@ class TinAlgorithmBase(QgsProcessingAlgorithm):
                     + (f"choose one of: {', '.join(numeric)}" if numeric else
                        "convert it to a number (e.g. with the Field calculator, to_real()) first"))
             z_field = fields.at(index).name()
-        elif not QgsWkbTypes.hasZ(wkb_type):
+        elif not QgsWkbTypes.hasZ(wkb_type) and z_required:
             raise QgsProcessingException(
                 f"{what} has no elevation: its geometry is {QgsWkbTypes.displayString(wkb_type)} "
                 f"(no Z). Set {z_name} to the field holding the elevation"
@@ -504,6 +506,9 @@ class TinAlgorithmBase(QgsProcessingAlgorithm):
         except ValueError as exc:
             raise QgsProcessingException(f"{what}: {exc}") from exc
         check_canceled(feedback)
+        if data.z is None and not z_required:
+            feedback.pushInfo(f"{what} has no elevation: z = 0 on the TIN")
+            data.z = np.zeros(len(data.xy))
         if data.z is None:
             raise QgsProcessingException(
                 f"{what} has no elevation: set {z_name} to the field holding it or use PointZ")
@@ -534,6 +539,8 @@ class PointTinAlgorithm(TinAlgorithmBase):
 
     #: Names of the layer outputs in the order they are declared.
     LAYER_OUTPUT_NAMES = (OUTPUT, OUTPUT_EDGES, OUTPUT_VERTICES)
+    #: False for algorithms that do not use elevations: points without z get z = 0.
+    Z_REQUIRED = True
 
     def initAlgorithm(self, config=None):  # noqa: N802
         self.addParameter(QgsProcessingParameterFeatureSource(
@@ -582,7 +589,7 @@ class PointTinAlgorithm(TinAlgorithmBase):
 
         steps.setCurrentStep(0)
         steps.pushInfo("Reading the points")
-        points, crs = self.readPoints(parameters, context, steps)
+        points, crs = self.readPoints(parameters, context, steps, z_required=self.Z_REQUIRED)
 
         steps.setCurrentStep(1)
         steps.pushInfo(f"Triangulating {len(points)} points")

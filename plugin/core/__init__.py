@@ -13,6 +13,7 @@ See ``docs/data-model.md`` for the arrays and definitions.
 from .errors import CanceledError, CollinearPointsError, DuplicatePointsError, InputError
 from .points import (DUPLICATE_RULES, DUPLICATES_ERROR, DUPLICATES_HIGHEST, DUPLICATES_LOWEST,
                      DUPLICATES_MEAN, PointSet, prepare_points)
+from .mwt import MwtReport, mwt
 from .order_k import OBJECTIVE_LENGTH, OBJECTIVE_MINIMA, OBJECTIVES, OrderKReport, orderk
 from .stabbing import (METHOD_AUTO, METHOD_EXACT, METHOD_HEURISTIC, METHODS, StabbingReport,
                        minstabbing)
@@ -23,5 +24,6 @@ __all__ = [
     "DUPLICATE_RULES", "DUPLICATES_ERROR", "DUPLICATES_HIGHEST", "DUPLICATES_LOWEST",
     "DUPLICATES_MEAN", "PointSet", "prepare_points", "Tin", "delaunay", "tin_from_triangles",
     "OBJECTIVE_LENGTH", "OBJECTIVE_MINIMA", "OBJECTIVES", "OrderKReport", "orderk",
+    "MwtReport", "mwt",
     "METHOD_AUTO", "METHOD_EXACT", "METHOD_HEURISTIC", "METHODS", "StabbingReport", "minstabbing",
 ]

@@ -176,3 +176,44 @@ class TilingSystem:
         ok_free = count[:, 0] == count[:, 1]
         if not np.all(np.where(self.is_fixed, ok_fixed, ok_free)):
             raise RuntimeError("integer program returned triangles that do not tile the region")
+
+
+def solve_length_face(xy, fixed_sides, triangles, time_limit):
+    """Least total length of a face's free edges over its candidate triangles (the MWT's faces).
+
+    Returns ``(triangles (m, 3), value, optimal, lower_bound, message)``: ``value`` is the length
+    of the chosen free edges (recomputed), ``lower_bound`` HiGHS's proven bound on it (``value``
+    when optimal); ``triangles`` is None when no solution was found in time.
+    """
+    tri = np.asarray(triangles, dtype=np.int64).reshape(-1, 3)
+    m = len(tri)
+    start = time.monotonic()
+    system = TilingSystem(tri, fixed_sides)
+    keys, free_edge = system.keys, ~system.is_fixed
+    lengths = np.hypot(*(xy[keys % (1 << 32)] - xy[keys >> 32]).T)
+    perimeter = lengths[system.is_fixed].sum() or 1.0
+    scale = _LENGTH_SCALE / perimeter
+    coef = np.zeros(m)
+    use = system.forward & free_edge[system.edge]  # each free edge once, via its left triangles
+    np.add.at(coef, system.owner[use], lengths[system.edge[use]] * scale)
+    res = milp(coef, constraints=[system.constraint(m)], integrality=np.ones(m),
+               bounds=Bounds(np.zeros(m), np.ones(m)),
+               options={"time_limit": float(time_limit), "mip_rel_gap": 0.0, "presolve": False})
+    seconds = time.monotonic() - start
+    if res.x is None:
+        return None, None, False, 0.0, f"found no solution within {time_limit:g} s ({res.message})"
+    x = res.x
+    if np.any(np.abs(x - np.round(x)) > 1e-6) or x.min() < -1e-6 or x.max() > 1 + 1e-6:
+        raise RuntimeError("integer program returned a point outside the 0/1 bounds")
+    chosen = x > 0.5
+    system.verify(chosen)
+    used = np.zeros(len(keys), dtype=bool)
+    used[system.edge[chosen[system.owner]]] = True
+    value = math.fsum(lengths[used & free_edge])
+    optimal = res.status == 0
+    bound = value if optimal else max(0.0, float(getattr(res, "mip_dual_bound", 0.0) or 0.0)
+                                      / scale)
+    message = (f"solved to proven optimality in {seconds:.2f} s" if optimal else
+               f"stopped at the time limit {time_limit:g} s ({res.message}); best solution found "
+               f"kept, {value - bound:.6g} above the proven bound")
+    return tri[chosen].astype(np.int32), value, optimal, min(bound, value), message

@@ -52,8 +52,8 @@ def test_provider_lists_its_algorithms(provider):
     assert provider.id() == "optimaltin" and provider.name() == "Optimal TIN"
     assert not provider.icon().isNull()
     ids = sorted(a.id() for a in provider.algorithms())
-    assert ids == ["optimaltin:delaunaytin", "optimaltin:minstabbing", "optimaltin:orderktin",
-                   "optimaltin:tinstatistics"]
+    assert ids == ["optimaltin:delaunaytin", "optimaltin:minstabbing", "optimaltin:mwt",
+                   "optimaltin:orderktin", "optimaltin:tinstatistics"]
     for algorithm in provider.algorithms():
         assert algorithm.canExecute() == (True, "")
         help_text = algorithm.shortHelpString()

@@ -1,0 +1,479 @@
+#include "optimaltin/mwt_lmt.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+namespace optimaltin {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point a) {
+  return std::chrono::duration<double>(Clock::now() - a).count();
+}
+
+constexpr EdgeStatus kImp = EdgeStatus::Impossible;
+
+// Maps a sub-stage's fraction into [lo, hi] of this stage's progress.
+struct Ticker {
+  Progress* progress = nullptr;
+  double lo = 0, hi = 1;
+  void operator()(double f) const {
+    if (progress) progress->tick(lo + (hi - lo) * f);
+  }
+};
+
+// Sign of |ab|^2 - |cd|^2, exact. Each computed square sum has a relative error below 4 eps
+// (a rounded difference, a square, a sum of non-negative terms), so a difference larger than
+// 2e-15 (l + r) is decided; the rest (and anything near under- or overflow) goes to CGAL.
+int compare_squared(const Point& a, const Point& b, const Point& c, const Point& d) {
+  double abx = b.x - a.x, aby = b.y - a.y, cdx = d.x - c.x, cdy = d.y - c.y;
+  double l = abx * abx + aby * aby, r = cdx * cdx + cdy * cdy;
+  double sum = l + r, bound = 2e-15 * sum;
+  if (sum > 1e-250 && sum < 1e250) {
+    if (l - r > bound) return 1;
+    if (r - l > bound) return -1;
+  }
+  return static_cast<int>(detail::Kernel().compare_distance_2_object()(
+      detail::cgal(a), detail::cgal(b), detail::cgal(c), detail::cgal(d)));
+}
+
+// Diagonal a-b of the quadrilateral with apexes l (left of a->b) and r (right) is locally
+// minimal: the quadrilateral is not strictly convex (a, b not strictly on opposite sides of the
+// line l r, so the flip is not a triangulation) or |ab| <= |lr|.
+bool locally_minimal(const Point& a, const Point& b, const Point& l, const Point& r) {
+  int oa = orient_filtered(l, r, a), ob = orient_filtered(l, r, b);
+  if (oa == 0 || ob == 0 || oa == ob) return true;
+  return compare_squared(a, b, l, r) <= 0;
+}
+
+// Triangle enumeration (Advance, Haas Algorithm 1, written as a merge with an explicit rule).
+//
+// For half-edge h = s->t let L = the points strictly left of s->t. The i-list is the edges out of
+// s after h in counter-clockwise order up to the first one strictly right of s->t: the targets in
+// L by increasing angle at s, alpha_s (plus possibly one edge pointing away from t, on the line).
+// The j-list is the edges out of t after the direction s->t up to t->s exclusive: the targets in
+// L by decreasing angle at t, alpha_t (strictly: an edge contains no point, so no two targets of
+// t share a ray). jstart[h] is the first j-list edge, jstart[twin h] the end of the i-list.
+// Rule, at cursors (i, j) with targets a, b: if a == b report the triangle (s, t, a); else if a
+// is strictly left of t->b (alpha_t(a) < alpha_t(b)) advance j, else advance i.
+//
+// Claim: every u with triangle s t u empty and s->u, t->u in the graph is reported.
+// Proof: let I_u, J_u be its positions. Invariant: i <= I_u and j <= J_u for every such u not yet
+// reported (true at the start). A step from (i, j) != (I_u, J_u) keeps it for u:
+//  - i = I_u, j < J_u: b precedes u in the j-list, so alpha_t(u) < alpha_t(b): u is strictly left
+//    of t->b and the rule advances j.
+//  - j = J_u, i < I_u: a precedes u in the i-list, so a is in L (the edge on the line comes
+//    last) with alpha_s(a) < alpha_s(u): strictly right of s->u. Were a strictly left of t->u
+//    it would lie inside the counter-clockwise triangle s t u, which is empty. So it is not and
+//    the rule advances i. (An i-loop "advance while not left" without the equality test
+//    would step past u here whenever j reached J_u first: the test comes before every step.)
+//  - otherwise either advance is fine. After reporting u the search resumes at (I_u + 1, J_u);
+//    every other u' has I_u' >= I_u and I_u' != I_u, so it keeps the invariant.
+// A list ends only past every I_u (resp. J_u), so nothing is missed. The argument uses only the
+// positions and the emptiness of s t u, not which edges are in the lists or their statuses, so
+// it holds for any candidate set, with cursors stored across status changes (resumed search).
+// Reported triangles may be non-empty when the graph lacks edges; with every point-free segment
+// in the graph they are exactly the empty ones (a point inside s t u yields an empty triangle
+// s t p reported first with j = J_p > J_u, and j never decreases).
+class Scanner {
+ public:
+  Scanner(const MwtGraph& g, const Point* p, const Ticker& tick = {})
+      : g_(g), p_(p), jstart_(g.num_halfedges()) {
+    // Two pointers per vertex v: for its k-th edge v->a, the first later edge (cyclically) that
+    // is strictly right of v->a; it only moves forward with k (the edges between keep being in
+    // the half-turn after the next v->a). That edge starts the j-list of a->v.
+    for (std::size_t v = 0; v < g.num_points; ++v) {
+      std::uint32_t b = g.first[v], d = g.first[v + 1] - b;
+      std::uint32_t q = 1;
+      for (std::uint32_t k = 0; k < d; ++k) {
+        q = std::max(q, k + 1);
+        const Point& o = p_[v];
+        const Point& a = p_[g.target[b + k]];
+        while (q < k + d && orient_filtered(o, a, p_[g.target[b + q % d]]) >= 0) ++q;
+        jstart_[g.twin[b + k]] = b + q % d;  // q == k + d: none, the j-list of a->v is empty
+      }
+      tick(static_cast<double>(v) / g.num_points);
+    }
+  }
+
+  std::uint32_t next(std::uint32_t x, std::int32_t v) const {
+    return x + 1 == g_.first[v + 1] ? g_.first[v] : x + 1;
+  }
+  std::int32_t source(std::uint32_t h) const { return g_.target[g_.twin[h]]; }
+  std::uint32_t jstart(std::uint32_t h) const { return jstart_[h]; }
+  // Cursors at the start of h's enumeration.
+  void start(std::uint32_t h, std::uint32_t& i, std::uint32_t& j) const {
+    i = next(h, source(h));
+    j = jstart_[h];
+  }
+  // Moves (i, j) to the next reported triangle (staying if already at one); false at the end.
+  // Bounds and the current points are kept in locals (the cursors may alias the graph arrays).
+  bool seek(std::uint32_t h, std::int32_t s, std::int32_t t, std::uint32_t& ci,
+            std::uint32_t& cj) const {
+    const std::uint32_t iend = jstart_[g_.twin[h]], jend = g_.twin[h];
+    const std::uint32_t sb = g_.first[s], se = g_.first[s + 1];
+    const std::uint32_t tb = g_.first[t], te = g_.first[t + 1];
+    const std::int32_t* target = g_.target.data();
+    std::uint32_t i = ci, j = cj;
+    bool found = false;
+    if (i != iend && j != jend) {
+      const Point pt = p_[t];
+      std::int32_t a = target[i], b = target[j];
+      Point pa = p_[a], pb = p_[b];
+      for (;;) {
+        if (a == b) {
+          found = true;
+          break;
+        }
+        if (orient_filtered(pt, pb, pa) > 0) {
+          if (++j == te) j = tb;
+          if (j == jend) break;
+          b = target[j];
+          pb = p_[b];
+        } else {
+          if (++i == se) i = sb;
+          if (i == iend) break;
+          a = target[i];
+          pa = p_[a];
+        }
+      }
+    }
+    ci = i;
+    cj = j;
+    return found;
+  }
+
+ private:
+  const MwtGraph& g_;
+  const Point* p_;
+  std::vector<std::uint32_t> jstart_;
+};
+
+class Lmt {
+ public:
+  Lmt(MwtGraph& g, const Point* p, const Ticker& tick)
+      : g_(g), p_(p), scan_(g, p, tick), ci_(g.num_halfedges()),
+        cj_(g.num_halfedges()), state_(g.num_halfedges(), kUnvisited) {
+    for (std::size_t v = 0; v < g.num_points; ++v)
+      for (std::uint32_t h = g.first[v]; h < g.first[v + 1]; ++h)
+        ci_[h] = scan_.next(h, static_cast<std::int32_t>(v)), cj_[h] = scan_.jstart(h);
+  }
+
+  void loop(bool plus, const Ticker& tick) {
+    plus_ = plus;
+    const std::uint32_t m = static_cast<std::uint32_t>(g_.num_halfedges());
+    if (plus)
+      for (std::uint32_t h = 0; h < m; ++h)
+        if (state_[h] == kCertified) state_[h] = kUnvisited;
+    for (std::uint32_t h = 0; h < m; ++h) {
+      if (h > g_.twin[h] || g_.status[h] != EdgeStatus::Possible || state_[h] != kUnvisited)
+        continue;
+      process(h);
+      while (!stack_.empty()) {
+        std::uint32_t q = stack_.back();
+        stack_.pop_back();
+        process(q);
+      }
+      tick(static_cast<double>(h) / m);
+    }
+  }
+
+ private:
+  enum : std::uint8_t { kUnvisited, kCertified, kStacked, kDead };
+
+  bool is_hull(std::uint32_t h) const { return g_.hull[h] || g_.hull[g_.twin[h]]; }
+
+  void process(std::uint32_t e) {
+    if (certificate(e)) {
+      state_[e] = kCertified;
+      return;
+    }
+    state_[e] = kDead;
+    g_.status[e] = g_.status[g_.twin[e]] = kImp;
+    if (plus_)
+      restack_plus(e);
+    else
+      restack(e);
+  }
+
+  void push(std::uint32_t x) {
+    std::uint32_t r = std::min(x, g_.twin[x]);
+    if (state_[r] != kCertified || g_.status[r] != EdgeStatus::Possible) return;
+    state_[r] = kStacked;
+    stack_.push_back(r);
+  }
+
+  // e = s->t died: the certified edges whose certificate contains it are incident to s (resp. t)
+  // with apex t (resp. s); their cursors sit at the certificate.
+  void restack(std::uint32_t e) {
+    std::int32_t s = scan_.source(e), t = g_.target[e];
+    for (int side = 0; side < 2; ++side, std::swap(s, t))
+      for (std::uint32_t x = g_.first[s]; x < g_.first[s + 1]; ++x) {
+        std::uint32_t r = std::min(x, g_.twin[x]);
+        if (state_[r] == kCertified &&
+            (g_.target[ci_[r]] == t || g_.target[ci_[g_.twin[r]]] == t))
+          push(r);
+      }
+  }
+
+  // LMT+: a certificate of e' = (a, b) also involves, per side edge (a or b, c), a triangle
+  // (a or b, c, y); a dead edge s t can be one of its edges only if it is incident to a or b, or
+  // if it is c y, and then a (or b) is a common neighbour of s and t. Push the certified edges
+  // out of s, t and their common neighbours (over non-Impossible edges; an edge whose
+  // certificate used an edge that died earlier was pushed then).
+  void restack_plus(std::uint32_t e) {
+    std::int32_t s = scan_.source(e), t = g_.target[e];
+    ++stamp_;
+    if (mark_.empty()) mark_.assign(g_.num_points, 0);
+    auto push_all = [&](std::int32_t v) {
+      for (std::uint32_t x = g_.first[v]; x < g_.first[v + 1]; ++x) push(x);
+    };
+    push_all(s);
+    push_all(t);
+    for (std::uint32_t x = g_.first[s]; x < g_.first[s + 1]; ++x)
+      if (g_.status[x] != kImp) mark_[g_.target[x]] = stamp_;
+    for (std::uint32_t x = g_.first[t]; x < g_.first[t + 1]; ++x)
+      if (g_.status[x] != kImp && mark_[g_.target[x]] == stamp_) push_all(g_.target[x]);
+  }
+
+  // Resumes the nested search of e's certificate: outer = triangles left of e (cursor of e),
+  // inner = triangles left of its twin (cursor of the twin). Pairs passed over stay invalid:
+  // statuses only go to Impossible, and the test is monotone in them. The inner triangles with
+  // non-Impossible edges are collected once per call (from the inner cursor on, then once from
+  // the start when the outer cursor moves), so a call costs at most three merges plus the
+  // quadrilateral tests, instead of one inner merge per outer triangle.
+  bool certificate(std::uint32_t e) {
+    const std::uint32_t g = g_.twin[e];
+    const std::int32_t s = g_.target[g], t = g_.target[e];
+    std::uint32_t &oi = ci_[e], &oj = cj_[e], &ii = ci_[g], &ij = cj_[g];
+    std::uint32_t si, sj;
+    scan_.start(g, si, sj);
+    bool collected = false, from_start = ii == si && ij == sj;
+    while (scan_.seek(e, s, t, oi, oj)) {
+      if (g_.status[oi] != kImp && g_.status[oj] != kImp) {
+        if (!collected) {
+          inner_.clear();
+          std::uint32_t i = ii, j = ij;
+          for (; scan_.seek(g, t, s, i, j); i = scan_.next(i, t))
+            if (g_.status[i] != kImp && g_.status[j] != kImp) inner_.push_back({i, j});
+          collected = true;
+        }
+        const std::int32_t u = g_.target[oi];
+        int outer_supported = -1;  // LMT+: the left triangle's side edges, tested once
+        for (const Cursor& c : inner_) {
+          if (!locally_minimal(p_[s], p_[t], p_[u], p_[g_.target[c.i]])) continue;
+          if (plus_) {
+            if (outer_supported < 0)
+              outer_supported = supported(oi, t) && supported(g_.twin[oj], s);
+            if (!outer_supported) break;
+            if (!supported(g_.twin[c.j], t) || !supported(c.i, s)) continue;
+          }
+          ii = c.i, ij = c.j;
+          return true;
+        }
+      }
+      oi = scan_.next(oi, s);
+      ii = si, ij = sj;
+      if (!from_start) collected = false, from_start = true;
+    }
+    return false;
+  }
+
+  // Side edge x = a->b of a certificate triangle with apex c on its right: it is on the hull or
+  // some triangle left of x with non-Impossible edges makes a-b locally minimal against c.
+  // Fresh cursors: these searches are not resumable (Haas §4.3).
+  bool supported(std::uint32_t x, std::int32_t c) const {
+    if (is_hull(x)) return true;
+    const std::int32_t a = scan_.source(x), b = g_.target[x];
+    std::uint32_t i, j;
+    scan_.start(x, i, j);
+    while (scan_.seek(x, a, b, i, j)) {
+      if (g_.status[i] != kImp && g_.status[j] != kImp &&
+          locally_minimal(p_[a], p_[b], p_[g_.target[i]], p_[c]))
+        return true;
+      i = scan_.next(i, a);
+    }
+    return false;
+  }
+
+  MwtGraph& g_;
+  const Point* p_;
+  Scanner scan_;
+  std::vector<std::uint32_t> ci_, cj_;  // per half-edge: cursor of its left-triangle search
+  std::vector<std::uint8_t> state_;     // per primary half-edge (the one with source < target)
+  struct Cursor {
+    std::uint32_t i, j;
+  };
+  std::vector<Cursor> inner_;  // scratch of certificate()
+  std::vector<std::uint32_t> stack_;
+  std::vector<std::uint32_t> mark_;
+  std::uint32_t stamp_ = 0;
+  bool plus_ = false;
+};
+
+// Marks (crossed[k] = 1) the segments seg[k] (primary half-edges, non-Impossible, off the hull)
+// crossed by another one. Hull edges are left out: no segment between two points crosses them.
+// Candidates from a bounding-volume hierarchy over the segments in array order (by source, so in
+// the points' Hilbert order): leaves of 8 consecutive segments, a complete binary tree of their
+// bounding boxes, one query per segment. Any distribution works (the groups follow the points,
+// clustered or not), and the boxes are exact min/max of input coordinates, so two crossing
+// segments always meet. The decision is exact: two segments cross iff each has the other's
+// endpoints strictly on opposite sides (segments sharing an endpoint do not cross; none passes
+// through a point, so touching and collinear overlap cannot happen).
+std::vector<std::uint8_t> crossed_segments(const MwtGraph& g, const Point* p,
+                                           const std::vector<std::uint32_t>& seg,
+                                           const Ticker& tick) {
+  const std::size_t ns = seg.size();
+  std::vector<std::uint8_t> crossed(ns, 0);
+  if (ns < 2) return crossed;
+  struct Seg {
+    Point a, b;
+    std::int32_t s, t;
+  };
+  struct Box {
+    double x0, y0, x1, y1;
+    bool meets(const Box& o) const {
+      return x0 <= o.x1 && o.x0 <= x1 && y0 <= o.y1 && o.y0 <= y1;
+    }
+  };
+  std::vector<Seg> sg(ns);
+  for (std::size_t k = 0; k < ns; ++k) {
+    std::int32_t s = g.target[g.twin[seg[k]]], t = g.target[seg[k]];
+    sg[k] = {p[s], p[t], s, t};
+  }
+  auto box_of = [&](std::size_t k) {
+    const Seg& q = sg[k];
+    return Box{std::min(q.a.x, q.b.x), std::min(q.a.y, q.b.y), std::max(q.a.x, q.b.x),
+               std::max(q.a.y, q.b.y)};
+  };
+  constexpr std::size_t kLeaf = 8;
+  const std::size_t leaves = (ns + kLeaf - 1) / kLeaf;
+  std::size_t size = 1;
+  while (size < leaves) size *= 2;
+  const Box empty{INFINITY, INFINITY, -INFINITY, -INFINITY};
+  std::vector<Box> node(2 * size, empty);
+  for (std::size_t k = 0; k < ns; ++k) {
+    Box& n = node[size + k / kLeaf];
+    Box b = box_of(k);
+    n = {std::min(n.x0, b.x0), std::min(n.y0, b.y0), std::max(n.x1, b.x1), std::max(n.y1, b.y1)};
+  }
+  for (std::size_t v = size - 1; v >= 1; --v) {
+    const Box &l = node[2 * v], &r = node[2 * v + 1];
+    node[v] = {std::min(l.x0, r.x0), std::min(l.y0, r.y0), std::max(l.x1, r.x1),
+               std::max(l.y1, r.y1)};
+  }
+  struct Item {
+    std::size_t v, first, count;  // node, its first leaf, its number of leaves
+  };
+  std::vector<Item> stack;
+  for (std::size_t k = 0; k < ns; ++k) {
+    const Seg& e = sg[k];
+    const Box q = box_of(k);
+    stack.assign(1, Item{1, 0, size});
+    while (!stack.empty()) {
+      const Item it = stack.back();
+      stack.pop_back();
+      // Only segments after k are tested (each pair once): skip subtrees that end before.
+      if ((it.first + it.count) * kLeaf <= k + 1 || !node[it.v].meets(q)) continue;
+      if (it.count > 1) {
+        const std::size_t half = it.count / 2;
+        stack.push_back({2 * it.v + 1, it.first + half, half});
+        stack.push_back({2 * it.v, it.first, half});
+        continue;
+      }
+      // Leaf: segments after k only, not both already marked.
+      std::size_t lo = std::max(it.first * kLeaf, k + 1);
+      std::size_t hi = std::min((it.first + 1) * kLeaf, ns);
+      for (std::size_t l = lo; l < hi; ++l) {
+        if (crossed[k] && crossed[l]) continue;
+        const Seg& f = sg[l];
+        if (f.s == e.s || f.s == e.t || f.t == e.s || f.t == e.t || !box_of(l).meets(q)) continue;
+        if (orient_filtered(e.a, e.b, f.a) * orient_filtered(e.a, e.b, f.b) < 0 &&
+            orient_filtered(f.a, f.b, e.a) * orient_filtered(f.a, f.b, e.b) < 0)
+          crossed[k] = crossed[l] = 1;
+      }
+    }
+    tick(static_cast<double>(k) / ns);
+  }
+  return crossed;
+}
+
+// Counts (possible, certain) over the edges; with `mark`, sets the uncrossed possible ones
+// Certain (twins too).
+void certain_pass(MwtGraph& g, const Point* p, bool mark, std::size_t& possible,
+                  std::size_t& certain, const Ticker& tick) {
+  std::vector<std::uint32_t> seg;
+  std::size_t hull = 0;
+  for (std::uint32_t h = 0; h < g.num_halfedges(); ++h) {
+    if (h > g.twin[h] || g.status[h] == kImp) continue;
+    if (g.hull[h] || g.hull[g.twin[h]])
+      ++hull;
+    else
+      seg.push_back(h);
+  }
+  std::vector<std::uint8_t> crossed = crossed_segments(g, p, seg, tick);
+  possible = 0;
+  certain = hull;
+  for (std::size_t k = 0; k < seg.size(); ++k) {
+    if (crossed[k]) {
+      ++possible;
+    } else {
+      ++certain;
+      if (mark) g.status[seg[k]] = g.status[g.twin[seg[k]]] = EdgeStatus::Certain;
+    }
+  }
+}
+
+}  // namespace
+
+LmtStats lmt_skeleton(MwtGraph& graph, const Point* points, bool lmt_plus, Progress* progress) {
+  LmtStats st;
+  for (std::uint32_t h = 0; h < graph.num_halfedges(); ++h)
+    if (h < graph.twin[h]) {
+      ++st.edges;
+      if (graph.hull[h] || graph.hull[graph.twin[h]]) ++st.hull_edges;
+    }
+  // Shares of the stage: init, loop, crossings [, LMT+, crossings].
+  const double b1 = 0.05, b2 = lmt_plus ? 0.45 : 0.8, b3 = lmt_plus ? 0.55 : 1.0, b4 = 0.9;
+  if (progress) progress->report(0.0);
+  auto t0 = Clock::now();
+  Lmt lmt(graph, points, Ticker{progress, 0.0, b1});
+  st.seconds_init = since(t0);
+  t0 = Clock::now();
+  lmt.loop(false, Ticker{progress, b1, b2});
+  st.seconds_loop = since(t0);
+  t0 = Clock::now();
+  certain_pass(graph, points, !lmt_plus, st.possible_lmt, st.certain_lmt,
+               Ticker{progress, b2, b3});
+  st.seconds_certain = since(t0);
+  st.possible_plus = st.possible_lmt;
+  st.certain_plus = st.certain_lmt;
+  if (lmt_plus) {
+    t0 = Clock::now();
+    lmt.loop(true, Ticker{progress, b3, b4});
+    st.seconds_plus = since(t0);
+    t0 = Clock::now();
+    certain_pass(graph, points, true, st.possible_plus, st.certain_plus,
+                 Ticker{progress, b4, 1.0});
+    st.seconds_certain += since(t0);
+  }
+  if (progress) progress->report(1.0);
+  return st;
+}
+
+std::vector<std::vector<std::int32_t>> lmt_left_apexes(const MwtGraph& graph,
+                                                       const Point* points) {
+  Scanner scan(graph, points);
+  std::vector<std::vector<std::int32_t>> out(graph.num_halfedges());
+  for (std::uint32_t h = 0; h < graph.num_halfedges(); ++h) {
+    std::int32_t s = scan.source(h), t = graph.target[h];
+    std::uint32_t i, j;
+    for (scan.start(h, i, j); scan.seek(h, s, t, i, j); i = scan.next(i, s))
+      out[h].push_back(graph.target[i]);
+  }
+  return out;
+}
+
+}  // namespace optimaltin
