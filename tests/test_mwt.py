@@ -237,3 +237,10 @@ def test_rings_with_points_inside_match_the_integer_program():
             assert tin.optimal
             assert tin.report.total_length == pytest.approx(value, rel=1e-9), (trial, runs)
     assert nonsimple >= 6  # the instances do exercise both paths
+
+
+def test_threads_give_the_same_triangulation():
+    xy = np.random.default_rng(8).random((30_000, 2))
+    one, two = run(xy, threads=1), run(xy, threads=2)
+    assert one.report.diamond_edges == two.report.diamond_edges
+    assert np.array_equal(one.triangles, two.triangles)

@@ -26,6 +26,8 @@ py::dict stats_dict(const optimaltin::MwtStats& s) {
   d["simple_faces"] = s.simple_faces;
   d["nonsimple_faces"] = s.nonsimple_faces;
   d["max_face_corners"] = s.max_face_corners;
+  d["simple_polygons"] = s.simple_polygons;
+  d["dp_runs"] = s.dp_runs;
   d["exact_decisions"] = s.exact_decisions;
   d["all_decided"] = true;  // every DP comparison is settled exactly (radical_sum.hpp)
   d["diamond_neighbours_mean"] = s.diamond_neighbours_mean;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <numeric>
+#include <thread>
 
 #include "optimaltin/delaunay.hpp"
 #include "optimaltin/hilbert.hpp"
@@ -55,7 +56,9 @@ MwtResult minimum_weight_triangulation(const Point* input, std::size_t n,
   t0 = Clock::now();
   progress.set_stage(0.05, 0.35);
   DiamondStats diamond;
-  std::vector<MwtEdge> edges = diamond_edges(points, n, &progress, &diamond);
+  unsigned threads = options.threads > 0 ? static_cast<unsigned>(options.threads)
+                                         : std::max(1u, std::thread::hardware_concurrency());
+  std::vector<MwtEdge> edges = diamond_edges(points, n, &progress, &diamond, threads);
   stats.diamond_edges = edges.size();
   stats.diamond_neighbours_mean = diamond.visited_mean;
   stats.diamond_neighbours_max = static_cast<double>(diamond.visited_max);
@@ -85,6 +88,8 @@ MwtResult minimum_weight_triangulation(const Point* input, std::size_t n,
   stats.simple_faces = faces.simple_faces;
   stats.nonsimple_faces = faces.nonsimple_faces;
   stats.max_face_corners = faces.largest_face;
+  stats.simple_polygons = faces.simple_polygons;
+  stats.dp_runs = faces.dp_runs;
   stats.exact_decisions = faces.exact_decisions;
   stats.t_faces = seconds_since(t0);
 

@@ -528,7 +528,7 @@ MwtFaceResult triangulate_faces(const MwtGraph& g, const Point* points, Progress
       r.triangles.insert(r.triangles.end(), {f[0].v, f[1].v, f[2].v});
       return;
     }
-    ++r.dp_runs;
+    ++r.dp_runs, ++r.simple_polygons;
     if (!dp.run(f.data(), f.size()))
       throw std::logic_error("mwt_faces: the possible edges admit no triangulation of a face");
     dp.triangles(r.triangles);

@@ -34,7 +34,8 @@ edge that connects them, and, beyond that, by an exact integer program (HiGHS).<
 <p><b>LMT_PLUS</b> (default true): also run the improved LMT-skeleton of Aichholzer et al. on the
 edges the plain one leaves: fewer possible edges, smaller faces, more time on degenerate
 data.<br>
-<b>THREADS</b> (default 0 = all cores): threads for the LMT loop.<br>
+<b>THREADS</b> (default 0 = all cores): threads for the diamond filter (the result does not depend on
+the count).<br>
 <b>TIME_LIMIT</b> (seconds, default 600): the budget of the integer programs together. A face not
 solved to proven optimality in time keeps the best solution found; OPTIMAL is then false and
 LOWER_BOUND says how far the result may be from the minimum.</p>

@@ -13,7 +13,8 @@ Sections (``--only tables|tsplib|speed``; all by default):
           size up to 1e4 as in the paper, fewer above (``--big-instances``, default 3 at 1e5 and
           1 at 1e6): edges passing the diamond test, visited neighbours per point (mean, max),
           queries whose dead sectors covered all of 2 pi (Table 1); possible and certain edges
-          after LMT and LMT+, faces (Table 2). Mean and standard deviation, beside the paper's.
+          after LMT and LMT+, simple polygons (faces of more than 3 corners; Table 2). Mean and
+          standard deviation, beside the paper's.
   tsplib  every instance in ../shared/data/tsplib (exact duplicates removed, the coordinates
           as written): seconds, faces, non-simple faces, OPTIMAL; the total time.
   speed   uniform and normal (sigma 1) points at 1e4, 1e5, 1e6 (1e7 with ``--huge``): wall, the
@@ -169,7 +170,7 @@ class Bench:
                     "possible_plus": [s["possible_edges"] for s in st],
                     "certain": [s["lmt_certain"] for s in st],
                     "certain_plus": [s["certain_edges"] for s in st],
-                    "polygons": [s["faces"] for s in st]}
+                    "polygons": [s["simple_polygons"] for s in st]}
             rec = {"section": "tables", "dataset": "uniform", "n": n, "instances": count,
                    "optimal": all(r["optimal"] for r in runs),
                    "wall_s_mean": mean_sd([r["wall_s"] for r in runs])[0],
@@ -199,7 +200,7 @@ class Bench:
         total, solved = 0.0, 0
         for path in files:
             name = os.path.basename(path)[:-4]
-            out, peak = run_child(dict(kind="tsplib", path=path))
+            out, peak = run_child(dict(kind="tsplib", path=path), timeout=900)
             total += out["wall_s"]
             solved += out["optimal"]
             st = out["stats"]

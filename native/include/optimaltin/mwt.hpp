@@ -19,7 +19,7 @@ namespace optimaltin {
 
 struct MwtOptions {
   bool lmt_plus = true;  // the improved LMT-skeleton after the plain one
-  int threads = 0;       // threads for the LMT loop; 0 = all cores
+  int threads = 0;       // threads for the diamond filter; 0 = all cores
   // Dynamic program runs allowed per face with components inside (their branching is
   // exponential); a face over the cap is returned as an open face.
   std::size_t max_face_runs = 5000;
@@ -35,6 +35,8 @@ struct MwtStats {
   std::size_t lmt_possible = 0, lmt_certain = 0;          // after the plain LMT loop
   std::size_t possible_edges = 0, certain_edges = 0;      // final (after LMT+ when run)
   std::size_t faces = 0, simple_faces = 0, nonsimple_faces = 0, max_face_corners = 0;
+  std::size_t simple_polygons = 0;  // simple faces of more than 3 corners
+  std::size_t dp_runs = 0;          // dynamic program runs (polygons and enumeration branches)
   std::size_t exact_decisions = 0;  // DP comparisons settled by exact arithmetic
   double diamond_neighbours_mean = 0, diamond_neighbours_max = 0;
   std::size_t diamond_full_dead = 0;  // queries where dead sectors covered all of 2 pi

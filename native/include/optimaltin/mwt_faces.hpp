@@ -72,6 +72,7 @@ struct MwtFaceResult {
   std::size_t nonsimple_faces = 0;  // with inner components or inner edgeless points
   std::size_t largest_face = 0;     // most corners of one face (all its cycles and inner points)
   std::size_t exact_decisions = 0;  // comparisons decided by compare_total_length
+  std::size_t simple_polygons = 0;  // simple faces of more than 3 corners (Haas's Table 2)
   std::size_t dp_runs = 0;          // dynamic program runs (faces of more than 3 corners, branches)
   std::vector<MwtUnsolvedFace> unsolved;
 };
