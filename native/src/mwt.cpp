@@ -2,11 +2,11 @@
 
 #include <algorithm>
 #include <chrono>
-#include <numeric>
 #include <thread>
 
 #include "optimaltin/delaunay.hpp"
 #include "optimaltin/hilbert.hpp"
+#include "optimaltin/input_checks.hpp"
 #include "optimaltin/mwt_diamond.hpp"
 #include "optimaltin/mwt_faces.hpp"
 #include "optimaltin/mwt_halfedges.hpp"
@@ -21,30 +21,13 @@ double seconds_since(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
 }
 
-// The pipeline's preconditions, checked before any stage relies on them.
-void check_input(const Point* points, std::size_t n) {
-  if (n < 3) throw CollinearError("fewer than 3 points");
-  std::vector<std::int32_t> order(n);
-  std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(),
-            [&](std::int32_t a, std::int32_t b) { return lex_less(points[a], points[b]); });
-  for (std::size_t i = 1; i < n; ++i)
-    if (points[order[i]] == points[order[i - 1]])
-      throw DuplicateError("points " + std::to_string(order[i - 1]) + " and " +
-                           std::to_string(order[i]) + " are equal");
-  const Point &a = points[order.front()], &b = points[order.back()];
-  for (std::size_t i = 0; i < n; ++i)
-    if (orient(a, b, points[i]) != 0) return;
-  throw CollinearError("all points are on one line");
-}
-
 }  // namespace
 
 MwtResult minimum_weight_triangulation(const Point* input, std::size_t n,
                                        const MwtOptions& options, Progress& progress) {
   MwtResult result;
   MwtStats& stats = result.stats;
-  check_input(input, n);
+  require_distinct_spanning(input, n, "mwt");  // what every stage relies on
   auto t0 = Clock::now();
   progress.set_stage(0.0, 0.05);
   std::vector<std::int32_t> original = hilbert_order(input, n, &progress);

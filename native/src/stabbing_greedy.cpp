@@ -13,6 +13,7 @@
 #include <string>
 #include <utility>
 
+#include "optimaltin/input_checks.hpp"
 #include "optimaltin/stabbing_flip.hpp"
 #include "optimaltin/stabs.hpp"
 
@@ -21,22 +22,6 @@ namespace {
 
 void require(bool ok, const std::string& what) {
   if (!ok) throw std::invalid_argument("stabbing_greedy: " + what);
-}
-
-void validate_points(const Point* points, std::size_t n) {
-  if (n < 3) throw CollinearError("stabbing_greedy: needs at least 3 points");
-  std::vector<std::int32_t> order(n);
-  std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(),
-            [&](std::int32_t a, std::int32_t b) { return lex_less(points[a], points[b]); });
-  for (std::size_t i = 1; i < n; ++i)
-    if (points[order[i - 1]] == points[order[i]])
-      throw DuplicateError("stabbing_greedy: duplicate points");
-  // order[0] != order[n-1] as points: any third point off their line makes the set 2D.
-  const Point &a = points[order[0]], &b = points[order[n - 1]];
-  bool flat = true;
-  for (std::size_t i = 0; i < n && flat; ++i) flat = orient(a, b, points[i]) == 0;
-  if (flat) throw CollinearError("stabbing_greedy: all points are collinear");
 }
 
 // Exact comparison of |ab|^2 < |cd|^2: a floating filter (each squared length is computed with
@@ -427,7 +412,7 @@ Triangulation stabbing_greedy(const Point* points, std::size_t n,
                               const std::int32_t* base_vertical,
                               const std::int32_t* base_horizontal, Progress& progress,
                               StabbingGreedyStats* stats) {
-  validate_points(points, n);
+  require_distinct_spanning(points, n, "stabbing_greedy");
   require(m < (std::size_t{1} << 31), "too many candidate edges");
   Greedy greedy(points, n, candidate_edges, m, base_vertical, base_horizontal, progress);
   std::vector<std::int32_t> inserted = greedy.run(stats);
