@@ -32,8 +32,10 @@ floating point cannot decide; a face with points or pieces inside is closed by e
 edge that connects them, and, beyond that, by an exact integer program (HiGHS).</p>
 <h3>Parameters</h3>
 <p><b>LMT_PLUS</b> (default true): also run the improved LMT-skeleton of Aichholzer et al. on the
-edges the plain one leaves: fewer possible edges, smaller faces, more time on degenerate
-data.<br>
+edges the plain one leaves: fewer possible edges, smaller faces, more time on degenerate data.
+The optimum is the same either way; on LiDAR scan lines (long gaps with many points on their
+sides) LMT+ can take most of the time, and false is then much faster (18 000 Delft points: 2.6 s
+instead of 33 s).<br>
 <b>THREADS</b> (default 0 = all cores): threads for the diamond filter (the result does not depend on
 the count).<br>
 <b>TIME_LIMIT</b> (seconds, default 600): the budget of the integer programs together. A face not
