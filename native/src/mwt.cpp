@@ -55,7 +55,7 @@ MwtResult minimum_weight_triangulation(const Point* input, std::size_t n,
   stats.t_halfedges = seconds_since(t0);
 
   progress.set_stage(0.5, 0.85);
-  LmtStats lmt = lmt_skeleton(graph, points, options.lmt_plus, &progress);
+  LmtStats lmt = lmt_skeleton(graph, points, options.lmt_plus, &progress, threads);
   stats.lmt_possible = lmt.possible_lmt;
   stats.lmt_certain = lmt.certain_lmt;
   stats.possible_edges = lmt.possible_plus;

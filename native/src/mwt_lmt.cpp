@@ -1,8 +1,12 @@
 #include "optimaltin/mwt_lmt.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <ctime>
+#include <exception>
+#include <thread>
 
 namespace optimaltin {
 
@@ -170,14 +174,19 @@ class Lmt {
     for (std::uint32_t h = 0; h < m; ++h) {
       if (h > g_.twin[h] || g_.status[h] != EdgeStatus::Possible || state_[h] != kUnvisited)
         continue;
-      process(h);
-      while (!stack_.empty()) {
-        std::uint32_t q = stack_.back();
-        stack_.pop_back();
-        process(q);
-      }
+      run(h, scratch_);
       tick(static_cast<double>(h) / m);
     }
+  }
+
+  // The plain loop (LMT+ stays sequential) on `leaves` >= 2 workers, Haas §4.4. Returns the
+  // number of edges that bubbled up to the root. Precondition: no edge visited yet.
+  std::size_t loop_parallel(unsigned leaves, const Ticker& tick) {
+    plus_ = false;
+    Shared sh{tick, {}, {}, static_cast<double>(g_.num_halfedges())};
+    std::size_t root = 0;
+    node(0, static_cast<std::int32_t>(g_.num_points), leaves, true, sh, &root);
+    return root;
   }
 
  private:
@@ -185,36 +194,170 @@ class Lmt {
 
   bool is_hull(std::uint32_t h) const { return g_.hull[h] || g_.hull[g_.twin[h]]; }
 
-  void process(std::uint32_t e) {
-    if (certificate(e)) {
+  // Per worker: the certificate search's scratch and the stack of edges to re-check.
+  struct Cursor {
+    std::uint32_t i, j;
+  };
+  struct Scratch {
+    std::vector<Cursor> inner;
+    std::vector<std::uint32_t> stack;
+  };
+
+  // Processes h, then everything its processing stacks.
+  void run(std::uint32_t h, Scratch& w) {
+    process(h, w);
+    while (!w.stack.empty()) {
+      std::uint32_t q = w.stack.back();
+      w.stack.pop_back();
+      process(q, w);
+    }
+  }
+
+  // ---- Parallel plain loop (Haas §4.4) --------------------------------------------------------
+  //
+  // The vertices are in Hilbert order, so a contiguous index range is a compact region. The range
+  // is split recursively in two (balanced by half-edge count) down to `leaves` leaves; the two
+  // halves of a node run concurrently (the right one on a new std::thread), then the node itself
+  // processes, with its own stack, the edges its children passed up whose both endpoints lie in
+  // its range, and passes the others up. A leaf scans its sources and processes the edges with
+  // both endpoints in its range, passing the rest (cut edges) up. So an edge is processed
+  // (first, and on every restack) by the node owning both its endpoints at that time: concurrent
+  // workers own disjoint vertex ranges and process only edges inside them.
+  //
+  // No locks: processing e = s t (both ends owned by the worker) reads the statuses, targets and
+  // cursors of edges incident to s or t, and writes only
+  //  - ci_/cj_ of e and its twin, state_[e], status of e and its twin: e is the worker's own;
+  //  - restack(): state_[r] (and the worker's own stack) for a certified r incident to s or t. An
+  //    edge is kCertified only after it was processed, and an edge incident to an owned vertex
+  //    that has been processed has both ends in the worker's range (it was processed by this
+  //    node or a finished descendant; a cut edge of this node is still kUnvisited, is not pushed,
+  //    and is processed in full later by an ancestor). So r is the worker's own too, and a
+  //    restacked edge of a finished child is processed here, on this node's stack.
+  // Every edge read is incident to an owned vertex, so no other worker writes it concurrently
+  // (it would have to own that vertex); a certificate test thus sees a consistent snapshot. No
+  // per-vertex data is written (mark_ belongs to LMT+, which stays sequential). Children's
+  // writes are visible to the parent through std::thread::join.
+  //
+  // Same result as the sequential loop, whatever the split: the certificate test of an edge
+  // (over the triangles the enumeration reports, which depend on the graph only, not on the
+  // statuses) is monotone in the set S of non-Impossible edges, so the operator F(S) = {hull
+  // edges} + {e in S with a certificate within S} is monotone and has a greatest fixed point G
+  // below the initial set. Any order that removes only edges with no certificate within the
+  // current S, and stops when every edge of S has one, ends at G: an edge of G always has its
+  // certificate within G, a subset of S by induction, so it is never removed; and the end set
+  // is a fixed point, hence a subset of G. Both loops do exactly that (resumed searches skip only
+  // pairs that were invalid and stay invalid; a certified edge is re-checked whenever an edge of
+  // its certificate dies; every edge is processed at least once), so the statuses are equal.
+  // Only the resting cursors may differ; LMT+ resumes from them, which is equally valid (a pair
+  // invalid for LMT is invalid for LMT+, which is monotone too), so its result is equal as well.
+
+  struct Shared {
+    const Ticker& tick;
+    std::atomic<bool> cancel;        // set when a worker threw: the others stop early
+    std::atomic<std::size_t> done;   // half-edges scanned by the leaves (progress)
+    double total;
+  };
+
+  // Runs the subtree over vertices [lo, hi) with k leaves; returns the edges it passes up
+  // (primary half-edges, source in range, target >= hi). `main`: on the calling thread, which
+  // alone ticks the progress (Progress is not thread-safe; a cancel throws from there).
+  std::vector<std::uint32_t> node(std::int32_t lo, std::int32_t hi, unsigned k, bool main,
+                                  Shared& sh, std::size_t* root) {
+    Scratch w;
+    std::vector<std::uint32_t> up;
+    if (k <= 1) {
+      for (std::int32_t v = lo; v < hi; ++v) {
+        if (sh.cancel.load(std::memory_order_relaxed)) return {};
+        for (std::uint32_t h = g_.first[v]; h < g_.first[v + 1]; ++h) {
+          if (h > g_.twin[h] || g_.status[h] != EdgeStatus::Possible || state_[h] != kUnvisited)
+            continue;
+          if (g_.target[h] >= hi)
+            up.push_back(h);  // cut edge (target > v >= lo since h is primary)
+          else
+            run(h, w);
+        }
+        std::size_t d = sh.done.fetch_add(g_.first[v + 1] - g_.first[v],
+                                          std::memory_order_relaxed);
+        if (main) sh.tick(static_cast<double>(d) / sh.total);
+      }
+      return up;
+    }
+    // Split where the half-edges divide in proportion to the leaves, each side keeping at
+    // least one vertex per leaf.
+    const unsigned kl = (k + 1) / 2, kr = k - kl;
+    const std::uint64_t want =
+        g_.first[lo] + static_cast<std::uint64_t>(g_.first[hi] - g_.first[lo]) * kl / k;
+    std::int32_t mid = static_cast<std::int32_t>(
+        std::lower_bound(g_.first.begin() + lo, g_.first.begin() + hi, want) - g_.first.begin());
+    mid = std::max(lo + static_cast<std::int32_t>(kl),
+                   std::min(mid, hi - static_cast<std::int32_t>(kr)));
+    std::vector<std::uint32_t> right;
+    std::exception_ptr error;
+    std::thread th([&] {
+      try {
+        right = node(mid, hi, kr, false, sh, nullptr);
+      } catch (...) {
+        error = std::current_exception();
+        sh.cancel = true;
+      }
+    });
+    try {
+      up = node(lo, mid, kl, main, sh, nullptr);
+    } catch (...) {
+      sh.cancel = true;
+      th.join();
+      throw;
+    }
+    th.join();
+    if (error) std::rethrow_exception(error);
+    if (sh.cancel) return {};  // the thread that threw rethrows on its way up
+    up.insert(up.end(), right.begin(), right.end());
+    if (root) *root = up.size();
+    std::size_t keep = 0;
+    for (std::size_t k2 = 0; k2 < up.size(); ++k2) {
+      const std::uint32_t h = up[k2];
+      if (g_.target[h] >= hi) {
+        up[keep++] = h;  // still a cut edge: pass it up
+        continue;
+      }
+      if (sh.cancel.load(std::memory_order_relaxed)) return {};
+      if (g_.status[h] == EdgeStatus::Possible && state_[h] == kUnvisited) run(h, w);
+      if (main) sh.tick(static_cast<double>(sh.done.load(std::memory_order_relaxed)) / sh.total);
+    }
+    up.resize(keep);
+    return up;
+  }
+
+  void process(std::uint32_t e, Scratch& w) {
+    if (certificate(e, w)) {
       state_[e] = kCertified;
       return;
     }
     state_[e] = kDead;
     g_.status[e] = g_.status[g_.twin[e]] = kImp;
     if (plus_)
-      restack_plus(e);
+      restack_plus(e, w);
     else
-      restack(e);
+      restack(e, w);
   }
 
-  void push(std::uint32_t x) {
+  void push(std::uint32_t x, Scratch& w) {
     std::uint32_t r = std::min(x, g_.twin[x]);
     if (state_[r] != kCertified || g_.status[r] != EdgeStatus::Possible) return;
     state_[r] = kStacked;
-    stack_.push_back(r);
+    w.stack.push_back(r);
   }
 
   // e = s->t died: the certified edges whose certificate contains it are incident to s (resp. t)
   // with apex t (resp. s); their cursors sit at the certificate.
-  void restack(std::uint32_t e) {
+  void restack(std::uint32_t e, Scratch& w) {
     std::int32_t s = scan_.source(e), t = g_.target[e];
     for (int side = 0; side < 2; ++side, std::swap(s, t))
       for (std::uint32_t x = g_.first[s]; x < g_.first[s + 1]; ++x) {
         std::uint32_t r = std::min(x, g_.twin[x]);
         if (state_[r] == kCertified &&
             (g_.target[ci_[r]] == t || g_.target[ci_[g_.twin[r]]] == t))
-          push(r);
+          push(r, w);
       }
   }
 
@@ -223,12 +366,12 @@ class Lmt {
   // if it is c y, and then a (or b) is a common neighbour of s and t. Push the certified edges
   // out of s, t and their common neighbours (over non-Impossible edges; an edge whose
   // certificate used an edge that died earlier was pushed then).
-  void restack_plus(std::uint32_t e) {
+  void restack_plus(std::uint32_t e, Scratch& w) {
     std::int32_t s = scan_.source(e), t = g_.target[e];
     ++stamp_;
     if (mark_.empty()) mark_.assign(g_.num_points, 0);
     auto push_all = [&](std::int32_t v) {
-      for (std::uint32_t x = g_.first[v]; x < g_.first[v + 1]; ++x) push(x);
+      for (std::uint32_t x = g_.first[v]; x < g_.first[v + 1]; ++x) push(x, w);
     };
     push_all(s);
     push_all(t);
@@ -244,7 +387,7 @@ class Lmt {
   // non-Impossible edges are collected once per call (from the inner cursor on, then once from
   // the start when the outer cursor moves), so a call costs at most three merges plus the
   // quadrilateral tests, instead of one inner merge per outer triangle.
-  bool certificate(std::uint32_t e) {
+  bool certificate(std::uint32_t e, Scratch& w) {
     const std::uint32_t g = g_.twin[e];
     const std::int32_t s = g_.target[g], t = g_.target[e];
     std::uint32_t &oi = ci_[e], &oj = cj_[e], &ii = ci_[g], &ij = cj_[g];
@@ -254,15 +397,15 @@ class Lmt {
     while (scan_.seek(e, s, t, oi, oj)) {
       if (g_.status[oi] != kImp && g_.status[oj] != kImp) {
         if (!collected) {
-          inner_.clear();
+          w.inner.clear();
           std::uint32_t i = ii, j = ij;
           for (; scan_.seek(g, t, s, i, j); i = scan_.next(i, t))
-            if (g_.status[i] != kImp && g_.status[j] != kImp) inner_.push_back({i, j});
+            if (g_.status[i] != kImp && g_.status[j] != kImp) w.inner.push_back({i, j});
           collected = true;
         }
         const std::int32_t u = g_.target[oi];
         int outer_supported = -1;  // LMT+: the left triangle's side edges, tested once
-        for (const Cursor& c : inner_) {
+        for (const Cursor& c : w.inner) {
           if (!locally_minimal(p_[s], p_[t], p_[u], p_[g_.target[c.i]])) continue;
           if (plus_) {
             if (outer_supported < 0)
@@ -303,11 +446,7 @@ class Lmt {
   Scanner scan_;
   std::vector<std::uint32_t> ci_, cj_;  // per half-edge: cursor of its left-triangle search
   std::vector<std::uint8_t> state_;     // per primary half-edge (the one with source < target)
-  struct Cursor {
-    std::uint32_t i, j;
-  };
-  std::vector<Cursor> inner_;  // scratch of certificate()
-  std::vector<std::uint32_t> stack_;
+  Scratch scratch_;  // of the sequential loops
   std::vector<std::uint32_t> mark_;
   std::uint32_t stamp_ = 0;
   bool plus_ = false;
@@ -428,7 +567,8 @@ void certain_pass(MwtGraph& g, const Point* p, bool mark, std::size_t& possible,
 
 }  // namespace
 
-LmtStats lmt_skeleton(MwtGraph& graph, const Point* points, bool lmt_plus, Progress* progress) {
+LmtStats lmt_skeleton(MwtGraph& graph, const Point* points, bool lmt_plus, Progress* progress,
+                      unsigned threads) {
   LmtStats st;
   for (std::uint32_t h = 0; h < graph.num_halfedges(); ++h)
     if (h < graph.twin[h]) {
@@ -441,8 +581,17 @@ LmtStats lmt_skeleton(MwtGraph& graph, const Point* points, bool lmt_plus, Progr
   auto t0 = Clock::now();
   Lmt lmt(graph, points, Ticker{progress, 0.0, b1});
   st.seconds_init = since(t0);
+  // Parallel only with enough vertices per leaf for the split to pay.
+  constexpr std::size_t kMinLeafPoints = 64;
+  const unsigned leaves = static_cast<unsigned>(
+      std::min<std::size_t>(std::max(threads, 1u), graph.num_points / kMinLeafPoints));
   t0 = Clock::now();
-  lmt.loop(false, Ticker{progress, b1, b2});
+  const std::clock_t c0 = std::clock();
+  if (leaves >= 2)
+    st.loop_root_edges = lmt.loop_parallel(leaves, Ticker{progress, b1, b2});
+  else
+    lmt.loop(false, Ticker{progress, b1, b2});
+  st.cpu_seconds_loop = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
   st.seconds_loop = since(t0);
   t0 = Clock::now();
   certain_pass(graph, points, !lmt_plus, st.possible_lmt, st.certain_lmt,

@@ -8,6 +8,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <bitset>
 #include <cmath>
 #include <functional>
@@ -546,6 +548,93 @@ TEST(MwtLmt, LargerRandomSets) {
         ASSERT_EQ(g2.status[h], EdgeStatus::Impossible) << what << ": LMT+ revived an edge";
       }
   }
+}
+
+// The parallel plain loop (Haas §4.4) must give exactly the sequential statuses, for any number
+// of threads (the LMT fixed point does not depend on the processing order), and so must LMT+ run
+// after it. Inputs: uniform, clustered, grid (collinear, ties), points on a circle (about half
+// the edges cross the top cut) and a lattice subset.
+TEST(MwtLmt, ParallelLoopGivesSequentialStatuses) {
+  std::mt19937_64 rng(51);
+  struct Case {
+    std::string name;
+    Points p;
+    bool plus;
+  };
+  std::vector<Case> cases;
+  for (int n : {1000, 10000, 100000}) cases.push_back({"uniform " + std::to_string(n),
+                                                      random_points(rng, n), n <= 10000});
+  {
+    std::normal_distribution<double> gauss(0.0, 0.004);
+    Points centre = random_points(rng, 20), p;
+    for (int k = 0; k < 20000; ++k) {
+      const Point& c = centre[k % 20];
+      p.push_back({c.x + gauss(rng), c.y + gauss(rng)});
+    }
+    cases.push_back({"clustered 20000", p, true});
+  }
+  cases.push_back({"grid 100x100", grid(100, 100), true});
+  cases.push_back({"grid 37x29", grid(37, 29), true});
+  {
+    Points p;
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    for (int k = 0; k < 500; ++k) {
+      double a = 2 * M_PI * u(rng), r = 1 + 1e-3 * u(rng);
+      p.push_back({r * std::cos(a), r * std::sin(a)});
+    }
+    for (int k = 0; k < 10; ++k) p.push_back({0.5 * u(rng) - 0.25, 0.5 * u(rng) - 0.25});
+    cases.push_back({"circle-ish 510", p, false});  // the loop is slow here (large degrees)
+  }
+  cases.push_back({"lattice 3000", lattice_subset(rng, 3000, 80), true});
+  for (Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    std::vector<MwtEdge> cand = diamond_candidates(c.p);
+    const MwtGraph g0 = build_halfedges(c.p.data(), c.p.size(), cand);
+    for (bool plus : {false, true}) {
+      if (plus && !c.plus) continue;
+      MwtGraph ref = g0;
+      LmtStats s1 = lmt_skeleton(ref, c.p.data(), plus, nullptr, 1);
+      EXPECT_EQ(s1.loop_root_edges, 0u);
+      for (unsigned threads : {2u, 3u, 8u}) {
+        std::string what = c.name + (plus ? " LMT+" : " LMT") + " threads " +
+                           std::to_string(threads);
+        MwtGraph g = g0;
+        LmtStats s = lmt_skeleton(g, c.p.data(), plus, nullptr, threads);
+        EXPECT_GT(s.loop_root_edges, 0u) << what << ": the parallel loop did not run";
+        ASSERT_TRUE(g.status == ref.status) << what;
+        EXPECT_EQ(s.possible_lmt, s1.possible_lmt) << what;
+        EXPECT_EQ(s.certain_lmt, s1.certain_lmt) << what;
+        EXPECT_EQ(s.possible_plus, s1.possible_plus) << what;
+        EXPECT_EQ(s.certain_plus, s1.certain_plus) << what;
+      }
+    }
+  }
+  // Small inputs fall back to the sequential loop (fewer than 64 points per thread).
+  Points small = random_points(rng, 100);
+  std::vector<MwtEdge> cand = diamond_candidates(small);
+  MwtGraph a = build_halfedges(small.data(), small.size(), cand), b = a;
+  lmt_skeleton(a, small.data(), true, nullptr, 1);
+  EXPECT_EQ(lmt_skeleton(b, small.data(), true, nullptr, 8).loop_root_edges, 0u);
+  EXPECT_TRUE(a.status == b.status);
+}
+
+TEST(MwtLmt, ParallelLoopFixpointAndCancel) {
+  std::mt19937_64 rng(52);
+  Points p = random_points(rng, 2000);
+  std::vector<MwtEdge> cand = diamond_candidates(p);
+  MwtGraph g = build_halfedges(p.data(), p.size(), cand);
+  lmt_skeleton(g, p.data(), false, nullptr, 4);
+  check_structure(g, p, "parallel");
+  check_own_fixpoint(g, p, false, "parallel");
+  Points q = random_points(rng, 20000);
+  cand = diamond_candidates(q);
+  MwtGraph g2 = build_halfedges(q.data(), q.size(), cand);
+  std::atomic<int> calls{0};
+  // Cancel from within the loop (after a few calls), so that it happens on the calling thread
+  // while the other workers run.
+  Progress cancel([&](double f) { return f < 0.1 || ++calls < 3; },
+                  std::chrono::milliseconds(0));
+  EXPECT_THROW(lmt_skeleton(g2, q.data(), false, &cancel, 2), Canceled);
 }
 
 TEST(MwtLmt, ProgressIsCalled) {

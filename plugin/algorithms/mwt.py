@@ -36,8 +36,8 @@ edges the plain one leaves: fewer possible edges, smaller faces, more time on de
 The optimum is the same either way; on LiDAR scan lines (long gaps with many points on their
 sides) LMT+ can take most of the time, and false is then much faster (18 000 Delft points: 2.6 s
 instead of 33 s).<br>
-<b>THREADS</b> (default 0 = all cores): threads for the diamond filter (the result does not depend on
-the count).<br>
+<b>THREADS</b> (default 0 = all cores): threads for the diamond filter and the LMT loop (the result
+does not depend on the count).<br>
 <b>TIME_LIMIT</b> (seconds, default 600): the budget of the integer programs together. A face not
 solved to proven optimality in time keeps the best solution found; OPTIMAL is then false and
 LOWER_BOUND says how far the result may be from the minimum.</p>

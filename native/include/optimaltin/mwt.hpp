@@ -19,7 +19,7 @@ namespace optimaltin {
 
 struct MwtOptions {
   bool lmt_plus = true;  // the improved LMT-skeleton after the plain one
-  int threads = 0;       // threads for the diamond filter; 0 = all cores
+  int threads = 0;       // threads for the diamond filter and the LMT loop; 0 = all cores
   // Dynamic program runs allowed per face with components inside (their branching is
   // exponential); a face over the cap is returned as an open face.
   std::size_t max_face_runs = 5000;

@@ -39,6 +39,8 @@ struct LmtStats {
   double seconds_loop = 0;         // plain LMT loop
   double seconds_certain = 0;      // crossing tests (both passes)
   double seconds_plus = 0;         // LMT+ loop
+  double cpu_seconds_loop = 0;     // plain LMT loop, CPU time of the process (all threads)
+  std::size_t loop_root_edges = 0; // parallel loop: edges postponed up to the root (else 0)
 };
 
 // Sets every half-edge's status (twins equal): Impossible for edges in no locally minimal
@@ -47,8 +49,11 @@ struct LmtStats {
 // `points`, all half-edges Possible except the hull ones (Certain), and the candidate edges a
 // superset of the MWT edges (e.g. the diamond-test edges). With `lmt_plus`, the Aichholzer et al.
 // improvement runs on the edges surviving the plain loop. Progress ticks; cancel throws Canceled.
+// `threads` > 1 runs the plain loop on that many std::threads (Haas §4.4: vertex ranges in
+// Hilbert order, cut edges postponed to the parent; sequential below 64 points per thread);
+// the statuses do not depend on it. LMT+ and the crossing tests stay sequential.
 LmtStats lmt_skeleton(MwtGraph& graph, const Point* points, bool lmt_plus,
-                      Progress* progress = nullptr);
+                      Progress* progress = nullptr, unsigned threads = 1);
 
 // For tests: per half-edge h, the apexes of the triangles left of h that the certificate search
 // enumerates, in its order. Contains every u such that the triangle (source, target, u) is empty
