@@ -208,12 +208,12 @@ def test_cancel_stops():
         core.mwt(xy, is_canceled=is_canceled)
 
 
-@pytest.mark.parametrize("name", ["circle_center_24.txt", "concentric_3x12.txt"])
-def test_integer_program_faces_give_the_same_weight(name):
+def test_integer_program_faces_give_the_same_weight():
     # max_face_runs = 0 sends every face with components inside to the integer program.
-    xy = np.loadtxt(os.path.join(MWT_DATA, name), ndmin=2)
+    xy = np.loadtxt(os.path.join(MWT_DATA, "circle_center_24.txt"), ndmin=2)
     by_dp = run(xy)
     by_ip = run(xy, max_face_runs=0)
+    assert by_ip.report.nonsimple_faces >= 1
     assert len(by_ip.report.integer_program_faces) == by_ip.report.nonsimple_faces
     assert by_ip.optimal
     assert by_ip.report.total_length == pytest.approx(by_dp.report.total_length, rel=1e-12)

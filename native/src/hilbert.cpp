@@ -55,9 +55,9 @@ std::uint32_t hilbert_index(std::uint32_t x, std::uint32_t y, int order) {
   return d;
 }
 
-std::vector<std::int32_t> hilbert_order(const Point* points, std::size_t n, Progress* progress) {
-  std::vector<std::int32_t> order(n);
-  if (n == 0) return order;
+std::vector<std::uint32_t> hilbert_keys(const Point* points, std::size_t n, Progress* progress) {
+  std::vector<std::uint32_t> keys(n);
+  if (n == 0) return keys;
   double xmin = points[0].x, xmax = xmin, ymin = points[0].y, ymax = ymin;
   for (std::size_t i = 1; i < n; ++i) {
     xmin = std::min(xmin, points[i].x);
@@ -66,18 +66,26 @@ std::vector<std::int32_t> hilbert_order(const Point* points, std::size_t n, Prog
     ymax = std::max(ymax, points[i].y);
   }
   // Full resolution: clustered data puts thousands of points in one cell of a coarser grid.
-  const int levels = 16;
   const double cells = 65535.0;
   const double extent = std::max(xmax - xmin, ymax - ymin);
   const double scale = extent > 0 ? cells / extent : 0.0;
-  // key (32 bits) | index (32 bits); the order is only a heuristic, so rounding is harmless.
-  std::vector<std::uint64_t> keys(n), tmp(n);
   for (std::size_t i = 0; i < n; ++i) {
     auto qx = static_cast<std::uint32_t>(std::min(cells, (points[i].x - xmin) * scale));
     auto qy = static_cast<std::uint32_t>(std::min(cells, (points[i].y - ymin) * scale));
-    keys[i] = (std::uint64_t(hilbert_index(qx, qy, levels)) << 32) | std::uint64_t(i);
+    keys[i] = hilbert_index(qx, qy, kHilbertLevels);
     if (progress) progress->tick(0.0);  // polls for cancel only; the sort is a small stage
   }
+  return keys;
+}
+
+std::vector<std::int32_t> hilbert_order(const Point* points, std::size_t n, Progress* progress) {
+  std::vector<std::int32_t> order(n);
+  if (n == 0) return order;
+  const int levels = kHilbertLevels;
+  // key (32 bits) | index (32 bits); the order is only a heuristic, so rounding is harmless.
+  std::vector<std::uint32_t> hk = hilbert_keys(points, n, progress);
+  std::vector<std::uint64_t> keys(n), tmp(n);
+  for (std::size_t i = 0; i < n; ++i) keys[i] = (std::uint64_t(hk[i]) << 32) | std::uint64_t(i);
   // LSD radix sort on the 2 * levels key bits, 11 bits per pass; stable: ties keep input order.
   for (int shift = 32; shift < 32 + 2 * levels; shift += 11) {
     std::array<std::size_t, 2048> count{};

@@ -9,24 +9,9 @@ namespace optimaltin {
 MwtQuadtree::MwtQuadtree(const Point* points, std::size_t n, std::size_t leaf_size)
     : points_(points), n_(n), leaf_size_(std::max<std::size_t>(1, leaf_size)) {
   if (n == 0) return;
-  // The Hilbert keys of hilbert_order (same grid: 2^16 cells over the bounding square), so that
-  // a quadrant at every level is a contiguous range of the sorted array.
-  double xmin = points[0].x, xmax = xmin, ymin = points[0].y, ymax = ymin;
-  for (std::size_t i = 1; i < n; ++i) {
-    xmin = std::min(xmin, points[i].x);
-    xmax = std::max(xmax, points[i].x);
-    ymin = std::min(ymin, points[i].y);
-    ymax = std::max(ymax, points[i].y);
-  }
-  const double cells = 65535.0;
-  const double extent = std::max(xmax - xmin, ymax - ymin);
-  const double scale = extent > 0 ? cells / extent : 0.0;
-  std::vector<std::uint32_t> keys(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    auto qx = static_cast<std::uint32_t>(std::min(cells, (points[i].x - xmin) * scale));
-    auto qy = static_cast<std::uint32_t>(std::min(cells, (points[i].y - ymin) * scale));
-    keys[i] = hilbert_index(qx, qy, 16);
-  }
+  // The keys hilbert_order sorts by, so that a quadrant at every level is a contiguous range of
+  // the sorted array.
+  std::vector<std::uint32_t> keys = hilbert_keys(points, n);
   nodes_.reserve(n / leaf_size_ * 2 + 1);
   nodes_.push_back({0, 0, 0, 0, 0, static_cast<std::uint32_t>(n), 0, 0});
   build(0, 0, keys);
@@ -39,7 +24,7 @@ void MwtQuadtree::build(std::uint32_t node, int level, const std::vector<std::ui
   std::uint32_t split[5] = {begin, begin, begin, begin, end};
   std::uint32_t parts = 0;
   if (end - begin > leaf_size_) {
-    for (; level < 16; ++level) {
+    for (; level < kHilbertLevels; ++level) {
       const int shift = 2 * (15 - level);
       // Sequential searches: the splits stay monotone even if the array is not sorted.
       for (std::uint32_t d = 1; d < 4; ++d)
@@ -51,7 +36,7 @@ void MwtQuadtree::build(std::uint32_t node, int level, const std::vector<std::ui
       for (int d = 0; d < 4; ++d) parts += split[d + 1] > split[d];
       if (parts > 1) break;
     }
-    if (level == 16) {  // one cell of the finest grid: split by count
+    if (level == kHilbertLevels) {  // one cell of the finest grid: split by count
       const std::uint32_t m = end - begin;
       for (std::uint32_t d = 1; d < 4; ++d) split[d] = begin + static_cast<std::uint32_t>(
                                                            std::uint64_t(m) * d / 4);

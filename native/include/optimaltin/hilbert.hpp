@@ -18,7 +18,15 @@ namespace optimaltin {
 // Hilbert index of cell (x, y) on a 2^order x 2^order grid.
 std::uint32_t hilbert_index(std::uint32_t x, std::uint32_t y, int order = 16);
 
-// Permutation of 0..n-1 that visits the points in Hilbert order.
+// Curve levels of the grid the keys below use.
+constexpr int kHilbertLevels = 16;
+
+// Hilbert index of every point on the 2^16 x 2^16 grid over the points' bounding square.
+std::vector<std::uint32_t> hilbert_keys(const Point* points, std::size_t n,
+                                        Progress* progress = nullptr);
+
+// Permutation of 0..n-1 that visits the points in Hilbert order (of hilbert_keys, ties in input
+// order).
 std::vector<std::int32_t> hilbert_order(const Point* points, std::size_t n,
                                         Progress* progress = nullptr);
 
