@@ -60,8 +60,9 @@ int main(int argc, char** argv) {
   });
   for (std::size_t i = 0; i < n; ++i) rank[by_height[i]] = static_cast<std::int32_t>(i);
   auto t5 = bench::Clock::now();
+  auto hull = optimaltin::hull_vertices(dt, n);
   auto sol = optimaltin::order_k_optimize(
-      p.data(), rank.data(), n, dt, c, s,
+      p.data(), rank.data(), n, hull.data(), c, s,
       objective == "length" ? optimaltin::OrderKObjective::length : optimaltin::OrderKObjective::minima,
       false, progress);
   auto t6 = bench::Clock::now();

@@ -178,8 +178,9 @@ void bind_orderk(py::module_& m) {
           monitor.set_stage(0.75, 1.0);
           std::vector<std::int32_t> sorted_rank(n);
           for (std::size_t i = 0; i < n; ++i) sorted_rank[i] = rank.data()[run.original[i]];
+          auto hull = optimaltin::hull_vertices(run.dt, n);
           run.solution = optimaltin::order_k_optimize(
-              run.points.data(), sorted_rank.data(), n, run.dt, run.candidates, run.subdivision,
+              run.points.data(), sorted_rank.data(), n, hull.data(), run.candidates, run.subdivision,
               static_cast<optimaltin::OrderKObjective>(objective), hull_minima, monitor);
           run.t_optimize = seconds_since(t0);
         }

@@ -28,10 +28,12 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 #include <thread>
 #include <vector>
 
 #include "optimaltin/edge_map.hpp"
+#include "optimaltin/segment_index.hpp"
 #include "optimaltin/orderk.hpp"
 
 namespace optimaltin {
@@ -80,27 +82,36 @@ struct EdgeResult {
   void clear() { triangles.clear(), orders.clear(), edges.clear(), dead.clear(); }
 };
 
+// Which side of an edge a -> b (a < b) lies outside a polygon (polygon variant only).
+enum Exterior : std::uint8_t { kNoExterior = 0, kRightExterior = 1, kLeftExterior = 2 };
+
 // The sweeps of one edge. Read-only on the points and the Delaunay graph; one Sweeper per thread.
+// With a polygon boundary, triangles must also lie inside the polygon.
 class Sweeper {
  public:
-  Sweeper(const Point* points, const Adjacency& adj, const EdgeMap& map, std::size_t n, int k)
+  Sweeper(const Point* points, const Adjacency& adj, const EdgeMap& map, std::size_t n, int k,
+          const std::vector<std::int32_t>* boundary = nullptr)
       : p_(points), adj_(adj), map_(map), k_(k), mark_(n, 0), outside_(n, 0), queued_(n, 0),
-        empty_mark_(n, 0), side_stamp_(n, 0), side_(n, 0), key_(n), key_err_(n) {}
+        empty_mark_(n, 0), side_stamp_(n, 0), side_(n, 0), key_(n), key_err_(n) {
+    if (boundary) boundary_.emplace_back(points, *boundary);
+  }
 
-  // Appends to `out` the admissible triangles on both sides of a-b and the edges to go on with;
-  // returns false (and appends nothing) when a side has none.
-  bool process(std::int32_t a, std::int32_t b, std::int32_t seed, EdgeResult& out) {
+  // Appends to `out` the admissible triangles on both sides of a-b (only the inner side of a
+  // polygon's boundary edge) and the edges to go on with; returns false (and appends nothing)
+  // when a side that needs a triangle has none.
+  bool process(std::int32_t a, std::int32_t b, std::int32_t seed, std::uint8_t exterior,
+               EdgeResult& out) {
     edge_a_ = a, edge_b_ = b;
     closed_disk(a, b, seed);
     sweep(a, b, right_, right_before_);
     sweep(b, a, left_, left_before_);
     std::size_t triangles = out.orders.size(), edges = out.edges.size();
-    int right = emit(a, b, right_, right_before_, left_, out);
-    int left = emit(b, a, left_, left_before_, right_, out);
+    int right = exterior == kRightExterior ? -1 : emit(a, b, right_, right_before_, left_, out);
+    int left = exterior == kLeftExterior ? -1 : emit(b, a, left_, left_before_, right_, out);
     // An edge is in a triangulation only with a triangle on each side (a hull edge has nothing
-    // outside, and finds nothing there): without one, nothing found here can be used, so the
-    // search does not go on from it.
-    bool hull = right == 0 ? right_.empty() : left == 0 ? left_.empty() : false;
+    // outside, and finds nothing there; a polygon's boundary edge needs one inside only):
+    // without one, nothing found here can be used, so the search does not go on from it.
+    bool hull = boundary_.empty() && (right == 0 ? right_.empty() : left == 0 ? left_.empty() : false);
     if ((right == 0 || left == 0) && !hull) {
       out.triangles.resize(3 * triangles);
       out.orders.resize(triangles);
@@ -252,6 +263,7 @@ class Sweeper {
         --inside;
       int order = before[i] + static_cast<int>(inside);
       if (order > k_ || empty_mark_[r] != empty_stamp_) continue;
+      if (!boundary_.empty() && (boundary_[0].crosses(a, r) || boundary_[0].crosses(r, b))) continue;
       ++found;
       // Counter-clockwise (b, a, r); record once, from the edge of its two smaller vertices.
       // The map is only read while sweeps run (edges are added between rounds).
@@ -276,18 +288,22 @@ class Sweeper {
   std::vector<double> key_, key_err_;  // pencil parameter of the points of the current sweep
   std::vector<std::int32_t> disk_, frontier_, heap_, order_, right_, right_before_, left_,
       left_before_;
+  std::vector<SegmentIndex> boundary_;  // the polygon's boundary (empty for a point set)
 };
 
 // The closure over edges, in rounds: the pending edges are swept in parallel chunks, then their
 // results are merged in edge order (so the output does not depend on the thread count).
 class Enumerator {
  public:
-  Enumerator(const Point* points, std::size_t n, const Triangulation& dt, int k, int threads)
-      : adj_(delaunay_adjacency(dt, n)), map_(n, static_cast<std::size_t>(k + 2)) {
+  Enumerator(const Point* points, std::size_t n, const Triangulation& dt, int k, int threads,
+             const std::vector<std::int32_t>* boundary = nullptr)
+      : p_(points), adj_(delaunay_adjacency(dt, n)), map_(n, static_cast<std::size_t>(k + 2)) {
     out_.k = k;
-    for (int t = 0; t < std::max(1, threads); ++t) sweepers_.emplace_back(points, adj_, map_, n, k);
+    for (int t = 0; t < std::max(1, threads); ++t)
+      sweepers_.emplace_back(points, adj_, map_, n, k, boundary);
   }
 
+  // Point set: every Delaunay edge is useful, so all of them seed the closure.
   OrderKCandidates run(const Triangulation& dt, Progress& progress) {
     const auto& tri = dt.triangles;
     const auto& he = dt.halfedges;
@@ -306,6 +322,46 @@ class Enumerator {
       out_.halfedge_edge[h] = id;
       if (he[h] >= 0) out_.halfedge_edge[he[h]] = id;
     }
+    return close(progress);
+  }
+
+  // Polygon: its boundary edges (a -> b, region on the left) seed the closure; a triangulation
+  // of the polygon contains them all and its triangles are connected through shared edges.
+  OrderKCandidates run_polygon(const Triangulation& dt, const std::vector<std::int32_t>& boundary,
+                               Progress& progress) {
+    out_.halfedge_edge.assign(dt.triangles.size(), -1);
+    for (std::size_t i = 0; i < boundary.size(); i += 2) {
+      std::int32_t a = boundary[i], b = boundary[i + 1];
+      std::int32_t id = add_edge(a, b, nearby_apex(a, b));
+      if (id < 0) throw std::invalid_argument("polygon boundary: an edge appears twice");
+      exterior_[id] = a < b ? kRightExterior : kLeftExterior;
+    }
+    return close(progress);
+  }
+
+ private:
+  // A third point for the first closed disk of a boundary edge: any point is correct (the
+  // sweeps start from the points of the disk through a, b and it), the Delaunay neighbour of a
+  // or b whose circle is nearest the diametral circle keeps the disk small.
+  std::int32_t nearby_apex(std::int32_t a, std::int32_t b) const {
+    const Point &pa = p_[a], &pb = p_[b];
+    std::int32_t best = -1;
+    double best_t = std::numeric_limits<double>::infinity();
+    for (std::int32_t v : {a, b})
+      for (const std::int32_t* q = adj_.begin(v); q != adj_.end(v); ++q) {
+        if (*q == a || *q == b) continue;
+        const Point& pp = p_[*q];
+        double det = (pb.x - pa.x) * (pp.y - pa.y) - (pb.y - pa.y) * (pp.x - pa.x);
+        if (det == 0) continue;
+        double t = std::fabs(((pp.x - pa.x) * (pp.x - pb.x) + (pp.y - pa.y) * (pp.y - pb.y)) / det);
+        if (t < best_t) best_t = t, best = *q;
+      }
+    if (best < 0) throw std::invalid_argument("polygon boundary: collinear points only");
+    return best;
+  }
+
+  // Sweeps the pending edges until no new edge appears.
+  OrderKCandidates close(Progress& progress) {
     constexpr std::size_t kRound = 1 << 15;  // edges per round, whatever the thread count
     std::size_t threads = sweepers_.size();
     std::vector<EdgeResult> results(threads);
@@ -316,7 +372,8 @@ class Enumerator {
         results[t].clear();
         std::size_t lo = begin + t * per, hi = std::min(end, lo + per);
         for (std::size_t i = lo; i < hi; ++i)
-          if (!sweepers_[t].process(out_.edges[2 * i], out_.edges[2 * i + 1], seed_[i], results[t]))
+          if (!sweepers_[t].process(out_.edges[2 * i], out_.edges[2 * i + 1], seed_[i],
+                                    exterior_[i], results[t]))
             results[t].dead.push_back(static_cast<std::int32_t>(i));
       };
       std::vector<std::thread> pool;
@@ -346,7 +403,6 @@ class Enumerator {
     return std::move(out_);
   }
 
- private:
   std::int32_t add_edge(std::int32_t a, std::int32_t b, std::int32_t apex) {
     auto id = static_cast<std::int32_t>(seed_.size());
     if (map_.insert(a, b, id) != id) return -1;
@@ -355,6 +411,7 @@ class Enumerator {
     out_.edge_halfedge.push_back(-1);
     seed_.push_back(apex);
     dead_.push_back(0);
+    exterior_.push_back(kNoExterior);
     return id;
   }
 
@@ -392,11 +449,12 @@ class Enumerator {
     c.orders.resize(kept);
   }
 
+  const Point* p_;
   Adjacency adj_;
   EdgeMap map_;
   OrderKCandidates out_;
   std::vector<std::int32_t> seed_;
-  std::vector<std::uint8_t> dead_;
+  std::vector<std::uint8_t> dead_, exterior_;
   std::vector<Sweeper> sweepers_;
 };
 
@@ -407,6 +465,15 @@ OrderKCandidates order_k_candidates(const Point* points, std::size_t n, const Tr
   if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   Enumerator enumerator(points, n, dt, k, threads);
   return enumerator.run(dt, progress);
+}
+
+OrderKCandidates polygon_order_k_candidates(const Point* points, std::size_t n,
+                                            const Triangulation& dt,
+                                            const std::vector<std::int32_t>& boundary, int k,
+                                            Progress& progress, int threads) {
+  if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  Enumerator enumerator(points, n, dt, k, threads, &boundary);
+  return enumerator.run_polygon(dt, boundary, progress);
 }
 
 }  // namespace optimaltin

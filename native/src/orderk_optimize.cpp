@@ -36,25 +36,27 @@ constexpr std::int64_t kMaxDesignations = 4096;
 
 class RegionSolver {
  public:
-  RegionSolver(const Point* p, const std::int32_t* rank, std::size_t n, const Triangulation& dt,
+  RegionSolver(const Point* p, const std::int32_t* rank, std::size_t n,
                const OrderKCandidates& c, const OrderKSubdivision& s, OrderKObjective objective)
-      : p_(p), rank_(rank), dt_(dt), c_(c), s_(s), minima_(objective == OrderKObjective::minima),
+      : p_(p), rank_(rank), c_(c), s_(s), minima_(objective == OrderKObjective::minima),
         local_(2 * c.num_edges(), -1), token_(n, 0) {}
 
   std::vector<std::uint8_t>& tokens() { return token_; }
 
-  // Optimal value of a simply connected region with the current tokens; appends the chosen
-  // candidate triangles to `chosen` when given.
+  // Optimal value of a simply connected region with the current tokens (+infinity when it has
+  // no order-k triangulation: possible inside a polygon); appends the chosen candidate
+  // triangles to `chosen` when given.
   double solve(std::int32_t region, std::vector<std::int32_t>* chosen) {
-    std::int32_t h = s_.regions[region].root_halfedge;
-    std::int32_t root = directed_of_halfedge(h);
-    std::int32_t x = dt_.triangles[h], y = dt_.triangles[next_halfedge(h)];
+    std::int32_t root = s_.regions[region].root_edge;
+    std::int32_t x = c_.edges[root & ~1], y = c_.edges[root | 1];
+    if (root & 1) std::swap(x, y);
     evaluate(root);
     int flags = minima_ ? token_[x] * 2 + token_[y] : 0;
     double value = minima_ ? static_cast<double>(mins_[local_[root]][flags]) : lens_[local_[root]];
     if (minima_ ? mins_[local_[root]][flags] >= kInfinite : std::isinf(value))
-      throw std::logic_error("order-k region without a triangulation");
-    if (chosen) reconstruct(root, flags, *chosen);
+      value = std::numeric_limits<double>::infinity();
+    else if (chosen)
+      reconstruct(root, flags, *chosen);
     for (std::int32_t d : nodes_) local_[d] = -1;
     nodes_.clear();
     mins_.clear();
@@ -64,10 +66,6 @@ class RegionSolver {
   }
 
  private:
-  std::int32_t directed_of_halfedge(std::int32_t h) const {
-    std::int32_t e = c_.halfedge_edge[h];
-    return 2 * e + (dt_.triangles[h] == c_.edges[2 * e] ? 0 : 1);
-  }
   bool fixed(std::int32_t d) const { return s_.edge_fixed[d / 2] != 0; }
   double length(std::int32_t d) const {
     const Point &a = p_[c_.edges[d & ~1]], &b = p_[c_.edges[(d & ~1) + 1]];
@@ -197,7 +195,6 @@ class RegionSolver {
 
   const Point* p_;
   const std::int32_t* rank_;
-  const Triangulation& dt_;
   const OrderKCandidates& c_;
   const OrderKSubdivision& s_;
   bool minima_;
@@ -210,11 +207,11 @@ class RegionSolver {
 }  // namespace
 
 OrderKSolution order_k_optimize(const Point* points, const std::int32_t* rank, std::size_t n,
-                                const Triangulation& dt, const OrderKCandidates& c,
+                                const std::uint8_t* boundary, const OrderKCandidates& c,
                                 const OrderKSubdivision& s, OrderKObjective objective,
                                 bool hull_minima, Progress& progress) {
   OrderKSolution out;
-  RegionSolver solver(points, rank, n, dt, c, s, objective);
+  RegionSolver solver(points, rank, n, c, s, objective);
   std::size_t nr = s.regions.size();
   if (objective == OrderKObjective::length) {
     for (std::size_t e = 0; e < c.num_edges(); ++e)
@@ -229,14 +226,14 @@ OrderKSolution order_k_optimize(const Point* points, const std::int32_t* rank, s
         out.hard_faces.push_back({static_cast<std::int32_t>(r)}), out.hard_face_tokens.emplace_back();
       progress.tick(static_cast<double>(r) / static_cast<double>(nr));
     }
+    out.infeasible = std::isinf(out.dp_value);
     return out;
   }
 
   // Which vertices can be minima, and which regions can give them a lower neighbour.
   std::vector<std::uint8_t> countable(n, 1);
-  for (std::size_t h = 0; h < dt.halfedges.size(); ++h)
-    if (dt.halfedges[h] < 0 && !hull_minima)
-      countable[dt.triangles[h]] = countable[dt.triangles[next_halfedge(static_cast<std::int32_t>(h))]] = 0;
+  if (!hull_minima)
+    for (std::size_t v = 0; v < n; ++v) countable[v] = !boundary[v];
   std::vector<std::pair<std::int32_t, std::int32_t>> capable;  // (vertex, region)
   for (std::size_t e = 0; e < c.num_edges(); ++e) {
     if (!s.edge_alive[e]) continue;
@@ -344,10 +341,23 @@ OrderKSolution order_k_optimize(const Point* points, const std::int32_t* rank, s
       while (q < amb.size() && ++pick[q] == choices[amb[q]].size()) pick[q++] = 0;
       if (q == amb.size()) break;
     }
+    if (std::isinf(best)) {
+      out.infeasible = true;
+      continue;
+    }
     for (std::int32_t r : regs) solve_with(r, assigned(r, best_pick).first, &out.triangles);
     out.dp_value += best;
   }
+  out.infeasible |= std::isinf(out.dp_value);
   return out;
+}
+
+std::vector<std::uint8_t> hull_vertices(const Triangulation& dt, std::size_t n) {
+  std::vector<std::uint8_t> hull(n, 0);
+  for (std::size_t h = 0; h < dt.halfedges.size(); ++h)
+    if (dt.halfedges[h] < 0)
+      hull[dt.triangles[h]] = hull[dt.triangles[next_halfedge(static_cast<std::int32_t>(h))]] = 1;
+  return hull;
 }
 
 }  // namespace optimaltin

@@ -14,23 +14,15 @@
 #include <stdexcept>
 
 #include "optimaltin/orderk.hpp"
+#include "optimaltin/orderk_pruning.hpp"
 #include "optimaltin/union_find.hpp"
 
 namespace optimaltin {
-namespace {
 
-// Remove edges without a triangle on a required side and triangles with a removed edge.
-void prune(const Triangulation& dt, const OrderKCandidates& c, OrderKSubdivision& s) {
+void prune_candidates(const OrderKCandidates& c, const std::vector<std::uint8_t>& outside,
+                      OrderKSubdivision& s) {
   std::size_t ne = c.num_edges(), nt = c.num_triangles();
   std::vector<std::int32_t> count(2 * ne, 0);
-  std::vector<std::uint8_t> outside(2 * ne, 0);
-  for (std::size_t e = 0; e < dt.halfedges.size(); ++e)
-    if (dt.halfedges[e] < 0) {
-      std::int32_t id = c.halfedge_edge[e];
-      // The hull half-edge runs a -> b with the hull on its left: the reverse side is outside.
-      bool forward = dt.triangles[e] == c.edges[2 * id];
-      outside[2 * id + (forward ? 1 : 0)] = 1;
-    }
   std::vector<std::int32_t> offsets(ne + 1, 0), incident;
   for (std::size_t t = 0; t < nt; ++t)
     for (int i = 0; i < 3; ++i) {
@@ -72,7 +64,6 @@ void prune(const Triangulation& dt, const OrderKCandidates& c, OrderKSubdivision
   }
 }
 
-// Directed ids of the alive triangles' sides, grouped by directed edge.
 void left_lists(const OrderKCandidates& c, OrderKSubdivision& s) {
   std::size_t ne = c.num_edges();
   s.left_offsets.assign(2 * ne + 1, 0);
@@ -86,6 +77,21 @@ void left_lists(const OrderKCandidates& c, OrderKSubdivision& s) {
     if (s.triangle_alive[t])
       for (int i = 0; i < 3; ++i)
         s.left_entries[fill[c.triangle_edges[3 * t + i]]++] = static_cast<std::int32_t>(3 * t + i);
+}
+
+namespace {
+
+// Directed edges outside the convex hull: the reverse of each hull half-edge (which runs a -> b
+// with the hull on its left).
+std::vector<std::uint8_t> outside_hull(const Triangulation& dt, const OrderKCandidates& c) {
+  std::vector<std::uint8_t> outside(2 * c.num_edges(), 0);
+  for (std::size_t e = 0; e < dt.halfedges.size(); ++e)
+    if (dt.halfedges[e] < 0) {
+      std::int32_t id = c.halfedge_edge[e];
+      bool forward = dt.triangles[e] == c.edges[2 * id];
+      outside[2 * id + (forward ? 1 : 0)] = 1;
+    }
+  return outside;
 }
 
 // Walk along segment from -> to through the Delaunay triangles, calling crossed(halfedge) for
@@ -203,7 +209,10 @@ void region_walks(const Triangulation& dt, const OrderKCandidates& c, OrderKSubd
       std::int32_t h0 = order[j];
       if (!fixed(h0) || done[h0]) continue;
       ++region.walks;
-      if (region.root_halfedge < 0) region.root_halfedge = h0;
+      if (region.root_edge < 0) {
+        std::int32_t e = c.halfedge_edge[h0];
+        region.root_edge = 2 * e + (dt.triangles[h0] == c.edges[2 * e] ? 0 : 1);
+      }
       std::int32_t h = h0;
       do {
         done[h] = 1;
@@ -237,7 +246,7 @@ void region_walks(const Triangulation& dt, const OrderKCandidates& c, OrderKSubd
 OrderKSubdivision order_k_subdivision(const Point* points, std::size_t n, const Triangulation& dt,
                                       const OrderKCandidates& candidates, Progress& progress) {
   OrderKSubdivision s;
-  prune(dt, candidates, s);
+  prune_candidates(candidates, outside_hull(dt, candidates), s);
   left_lists(candidates, s);
   fixed_edges_and_regions(points, n, dt, candidates, s, progress);
   region_walks(dt, candidates, s, n);

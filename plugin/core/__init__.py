@@ -15,6 +15,8 @@ from .points import (DUPLICATE_RULES, DUPLICATES_ERROR, DUPLICATES_HIGHEST, DUPL
                      DUPLICATES_MEAN, PointSet, prepare_points)
 from .mwt import MwtReport, mwt
 from .order_k import OBJECTIVE_LENGTH, OBJECTIVE_MINIMA, OBJECTIVES, OrderKReport, orderk
+from .polygon import (NoTriangulationError, Polygon, PolygonReport, merge_tins, polygon_tin,
+                      prepare_polygon, smallest_order)
 from .stabbing import (METHOD_AUTO, METHOD_EXACT, METHOD_HEURISTIC, METHODS, StabbingReport,
                        minstabbing)
 from .tin import Tin, delaunay, tin_from_triangles
@@ -25,5 +27,7 @@ __all__ = [
     "DUPLICATES_MEAN", "PointSet", "prepare_points", "Tin", "delaunay", "tin_from_triangles",
     "OBJECTIVE_LENGTH", "OBJECTIVE_MINIMA", "OBJECTIVES", "OrderKReport", "orderk",
     "MwtReport", "mwt",
+    "NoTriangulationError", "Polygon", "PolygonReport", "merge_tins", "polygon_tin",
+    "prepare_polygon", "smallest_order",
     "METHOD_AUTO", "METHOD_EXACT", "METHOD_HEURISTIC", "METHODS", "StabbingReport", "minstabbing",
 ]

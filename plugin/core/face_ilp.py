@@ -28,6 +28,9 @@ from scipy.sparse import coo_matrix
 #: the face's boundary measures this much, which keeps that gap below ~1e-9 of the optimum.
 _LENGTH_SCALE = 1e3
 
+#: The message of a face with no triangulation at all (possible inside a polygon).
+INFEASIBLE = "infeasible: the face has no order-k triangulation"
+
 
 def solve_face(xy, rank, face, objective, time_limit):
     """Solve one face. Returns ``(triangles (m, 3), value, optimal, message)``; ``value`` is the
@@ -84,6 +87,8 @@ def solve_face(xy, rank, face, objective, time_limit):
                options={"time_limit": float(time_limit), "mip_rel_gap": 0.0, "presolve": False})
     seconds = time.monotonic() - start
     if res.x is None:
+        if res.status == 2:
+            return face["delaunay"], None, False, INFEASIBLE
         return face["delaunay"], None, False, (
             f"found no solution within {time_limit:g} s ({res.message})")
     x = res.x[:m]

@@ -44,6 +44,16 @@ struct OrderKCandidates {
 OrderKCandidates order_k_candidates(const Point* points, std::size_t n, const Triangulation& dt,
                                     int k, Progress& progress, int threads = 0);
 
+// Polygon variant: the admissible triangles inside a polygon (its vertices and the points inside
+// are the n points; `dt` their Delaunay triangulation). boundary: 2 vertex ids per boundary edge,
+// directed with the polygon on its left (outer ring counter-clockwise, holes clockwise). The
+// order of a triangle counts every one of the n points, also those the boundary hides; the
+// boundary edges themselves have no order condition. edge_halfedge / halfedge_edge stay -1.
+OrderKCandidates polygon_order_k_candidates(const Point* points, std::size_t n,
+                                            const Triangulation& dt,
+                                            const std::vector<std::int32_t>& boundary, int k,
+                                            Progress& progress, int threads = 0);
+
 struct OrderKSubdivision {
   std::vector<std::uint8_t> edge_alive, triangle_alive;
   std::vector<std::uint8_t> edge_fixed;         // alive Delaunay edges crossed by no alive edge
@@ -58,15 +68,27 @@ struct OrderKSubdivision {
     std::int32_t walks = 0;          // closed boundary walks (outer boundary + holes)
     std::int32_t isolated = 0;       // vertices inside touching no fixed edge
     bool repeated_vertex = false;    // a boundary walk passes a vertex twice
-    std::int32_t root_halfedge = -1; // a Delaunay half-edge of the outer walk, region on its left
+    std::int32_t root_edge = -1;     // a directed candidate edge of the outer walk, region on its left
     std::int32_t components() const { return walks - 1 + isolated; }  // the paper's Table 1
     bool simply_connected() const { return walks == 1 && isolated == 0; }
   };
   std::vector<Region> regions;
+  // Polygon variant: no order-k triangulation exists (a boundary edge has no admissible triangle
+  // inside, or a hole or point is joined to no outer boundary).
+  bool infeasible = false;
 };
 
 OrderKSubdivision order_k_subdivision(const Point* points, std::size_t n, const Triangulation& dt,
                                       const OrderKCandidates& candidates, Progress& progress);
+
+// Polygon variant of the subdivision: the fixed edges are the surviving edges crossed by no
+// surviving edge (the boundary edges among them) and the regions are the faces they bound
+// inside the polygon. boundary as for polygon_order_k_candidates. dt_triangle_region stays
+// empty; Region::dt_triangles counts the triangles of any triangulation of the region.
+OrderKSubdivision polygon_subdivision(const Point* points, std::size_t n,
+                                      const OrderKCandidates& candidates,
+                                      const std::vector<std::int32_t>& boundary,
+                                      Progress& progress);
 
 enum class OrderKObjective { minima = 0, length = 1 };
 
@@ -80,13 +102,18 @@ struct OrderKSolution {
   double dp_value = 0.0;  // objective over the dynamic-program regions (+ fixed parts)
   std::int64_t coupled_vertices = 0;  // vertices shared by several regions that can lower them
   std::int64_t enumerated_clusters = 0;
+  bool infeasible = false;  // a region has no order-k triangulation (polygon variant only)
 };
 
 // rank[v]: position of v in the (z, index) order. The minima objective counts vertex v when every
-// neighbour has a larger rank; hull vertices only with hull_minima.
+// neighbour has a larger rank; vertices with boundary[v] != 0 (the convex hull of a point set,
+// the rings of a polygon) only with hull_minima.
 OrderKSolution order_k_optimize(const Point* points, const std::int32_t* rank, std::size_t n,
-                                const Triangulation& dt, const OrderKCandidates& candidates,
+                                const std::uint8_t* boundary, const OrderKCandidates& candidates,
                                 const OrderKSubdivision& subdivision, OrderKObjective objective,
                                 bool hull_minima, Progress& progress);
+
+// Vertices on the convex hull of a Delaunay triangulation (ends of its hull half-edges).
+std::vector<std::uint8_t> hull_vertices(const Triangulation& dt, std::size_t n);
 
 }  // namespace optimaltin

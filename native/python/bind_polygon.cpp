@@ -1,0 +1,160 @@
+// Binding of the polygon variant of the order-k optimizer (orderk.hpp): admissible triangles
+// inside the polygon, its fixed edges and regions, the dynamic programs, and the faces left for
+// the integer program.
+#include <chrono>
+#include <cmath>
+
+#include "callbacks.hpp"
+#include "optimaltin/delaunay.hpp"
+#include "optimaltin/hilbert.hpp"
+#include "optimaltin/orderk.hpp"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+// Per integer-program face: its alive triangles, the fixed sides of those triangles (face on
+// the left: every fixed side of a face has an alive triangle on its inner side) and the
+// vertices whose local-minimum status it decides. Vertex ids as given.
+py::list polygon_faces(const optimaltin::OrderKCandidates& c, const optimaltin::OrderKSubdivision& s,
+                       const optimaltin::OrderKSolution& solution,
+                       const std::vector<std::int32_t>& original) {
+  const auto& faces = solution.hard_faces;
+  std::vector<std::int32_t> face_of(s.regions.size(), -1);
+  for (std::size_t f = 0; f < faces.size(); ++f)
+    for (std::int32_t r : faces[f]) face_of[r] = static_cast<std::int32_t>(f);
+  std::vector<std::vector<std::int32_t>> tri(faces.size()), sides(faces.size());
+  std::vector<std::uint8_t> side_taken(2 * c.num_edges(), 0);
+  for (std::size_t t = 0; t < c.num_triangles(); ++t) {
+    if (!s.triangle_alive[t]) continue;
+    std::int32_t f = face_of[s.triangle_region[t]];
+    if (f < 0) continue;
+    for (int i = 0; i < 3; ++i) {
+      tri[f].push_back(original[c.triangles[3 * t + i]]);
+      std::int32_t d = c.triangle_edges[3 * t + i];
+      if (s.edge_fixed[d / 2] && !side_taken[d]) {
+        side_taken[d] = 1;
+        sides[f].push_back(original[c.triangles[3 * t + i]]);
+        sides[f].push_back(original[c.triangles[3 * t + (i + 1) % 3]]);
+      }
+    }
+  }
+  py::list out;
+  for (std::size_t f = 0; f < faces.size(); ++f) {
+    std::vector<std::int32_t> tokens;
+    for (std::int32_t v : solution.hard_face_tokens[f]) tokens.push_back(original[v]);
+    py::dict face;
+    face["regions"] = to_numpy(std::vector<std::int32_t>(faces[f]),
+                               {static_cast<py::ssize_t>(faces[f].size())});
+    face["triangles"] = to_numpy(std::move(tri[f]), {static_cast<py::ssize_t>(tri[f].size() / 3), 3});
+    face["fixed_sides"] = to_numpy(std::move(sides[f]), {static_cast<py::ssize_t>(sides[f].size() / 2), 2});
+    face["delaunay"] = to_numpy(std::vector<std::int32_t>(), {0, 3});  // no fallback triangulation
+    face["tokens"] = to_numpy(std::move(tokens), {static_cast<py::ssize_t>(tokens.size())});
+    out.append(face);
+  }
+  return out;
+}
+
+}  // namespace
+
+void bind_polygon(py::module_& m) {
+  m.def(
+      "polygon_orderk",
+      [](PointArray xy, IndexArray boundary, IndexArray rank, int k, int objective,
+         bool boundary_minima, py::object progress, py::object is_canceled) {
+        if (k < 0) throw py::value_error("k must be >= 0");
+        if (objective != 0 && objective != 1) throw py::value_error("objective must be 0 or 1");
+        const auto* input = as_points(xy, "xy");
+        auto n = static_cast<std::size_t>(xy.shape(0));
+        if (boundary.ndim() != 2 || boundary.shape(1) != 2 || boundary.shape(0) < 3)
+          throw py::value_error("boundary must have shape (b, 2), b >= 3");
+        if (rank.ndim() != 1 || static_cast<std::size_t>(rank.shape(0)) != n)
+          throw py::value_error("rank must have one entry per point");
+        for (py::ssize_t i = 0; i < 2 * boundary.shape(0); ++i)
+          if (boundary.data()[i] < 0 || static_cast<std::size_t>(boundary.data()[i]) >= n)
+            throw py::value_error("boundary vertex id out of range");
+        auto monitor = make_progress(progress, is_canceled);
+        py::dict stats;
+        std::vector<std::int32_t> original, sorted_rank(n);
+        std::vector<optimaltin::Point> points(n);
+        optimaltin::OrderKCandidates c;
+        optimaltin::OrderKSubdivision s;
+        optimaltin::OrderKSolution solution;
+        double t_delaunay, t_candidates, t_subdivision, t_optimize;
+        {
+          py::gil_scoped_release release;
+          // Renumbered along a Hilbert curve (locality); ids are mapped back on output.
+          auto t0 = Clock::now();
+          monitor.set_stage(0.0, 0.1);
+          original = optimaltin::hilbert_order(input, n);
+          std::vector<std::int32_t> renumber(n);
+          for (std::size_t i = 0; i < n; ++i) {
+            points[i] = input[original[i]];
+            renumber[original[i]] = static_cast<std::int32_t>(i);
+            sorted_rank[i] = rank.data()[original[i]];
+          }
+          std::vector<std::int32_t> ring(boundary.data(), boundary.data() + 2 * boundary.shape(0));
+          std::vector<std::uint8_t> on_boundary(n, 0);
+          for (auto& v : ring) v = renumber[v], on_boundary[v] = 1;
+          auto dt = optimaltin::delaunay(points.data(), n, monitor);
+          t_delaunay = seconds_since(t0);
+          t0 = Clock::now();
+          monitor.set_stage(0.1, 0.6);
+          c = optimaltin::polygon_order_k_candidates(points.data(), n, dt, ring, k, monitor);
+          t_candidates = seconds_since(t0);
+          t0 = Clock::now();
+          monitor.set_stage(0.6, 0.75);
+          s = optimaltin::polygon_subdivision(points.data(), n, c, ring, monitor);
+          t_subdivision = seconds_since(t0);
+          t0 = Clock::now();
+          monitor.set_stage(0.75, 1.0);
+          if (!s.infeasible)
+            solution = optimaltin::order_k_optimize(
+                points.data(), sorted_rank.data(), n, on_boundary.data(), c, s,
+                static_cast<optimaltin::OrderKObjective>(objective), boundary_minima, monitor);
+          t_optimize = seconds_since(t0);
+        }
+        py::dict out;
+        std::vector<std::int32_t> tri, orders, sizes, components;
+        for (std::int32_t t : solution.triangles) {
+          for (int i = 0; i < 3; ++i) tri.push_back(original[c.triangles[3 * t + i]]);
+          orders.push_back(c.orders[t]);
+        }
+        for (const auto& r : s.regions) sizes.push_back(r.dt_triangles), components.push_back(r.components());
+        auto nt = static_cast<py::ssize_t>(orders.size());
+        auto nr = static_cast<py::ssize_t>(sizes.size());
+        out["infeasible"] = s.infeasible || solution.infeasible;
+        out["triangles"] = to_numpy(std::move(tri), {nt, 3});
+        out["orders"] = to_numpy(std::move(orders), {nt});
+        out["region_triangles"] = to_numpy(std::move(sizes), {nr});
+        out["region_components"] = to_numpy(std::move(components), {nr});
+        out["dp_value"] = solution.dp_value;
+        out["hard_faces"] = s.infeasible ? py::list() : polygon_faces(c, s, solution, original);
+        std::int64_t alive = 0, fixed = 0, alive_triangles = 0;
+        for (std::size_t e = 0; e < s.edge_alive.size(); ++e) alive += s.edge_alive[e], fixed += s.edge_fixed[e];
+        for (auto a : s.triangle_alive) alive_triangles += a;
+        stats["candidate_edges"] = c.num_edges();
+        stats["candidate_triangles"] = c.num_triangles();
+        stats["useful_edges"] = alive;
+        stats["useful_triangles"] = alive_triangles;
+        stats["fixed_edges"] = fixed;
+        stats["coupled_vertices"] = solution.coupled_vertices;
+        stats["enumerated_clusters"] = solution.enumerated_clusters;
+        stats["seconds_delaunay"] = t_delaunay;
+        stats["seconds_candidates"] = t_candidates;
+        stats["seconds_subdivision"] = t_subdivision;
+        stats["seconds_optimize"] = t_optimize;
+        out["stats"] = stats;
+        return out;
+      },
+      py::arg("xy"), py::arg("boundary"), py::arg("rank"), py::arg("k"), py::arg("objective"),
+      py::arg("boundary_minima") = false, py::arg("progress") = py::none(),
+      py::arg("is_canceled") = py::none(),
+      "Optimal order-k triangulation of a polygon: xy holds its vertices and the points inside, "
+      "boundary its edges (directed, polygon on the left: outer ring counter-clockwise, holes "
+      "clockwise). Faces the integer program must solve are in 'hard_faces'; 'infeasible' is "
+      "true when no order-k triangulation exists.");
+}

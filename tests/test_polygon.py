@@ -1,0 +1,141 @@
+"""core.polygon_tin against the independent polygon oracle (tests/polygon_oracle.py): optimal
+values for both objectives and k = 0..5, feasibility exactly when the oracle finds a
+triangulation, valid triangulations (exact check) with orders <= k, reported values recomputed.
+"""
+import math
+
+import numpy as np
+import pytest
+
+import oracle
+import polygon_oracle as po
+from optimal_tin import core
+from optimal_tin.core.errors import InputError
+
+OBJECTIVES = {0: "minima", 1: "length"}
+
+
+def _instances():
+    rng = np.random.default_rng(7)
+    out = []
+    for q in range(12):
+        outer = po.random_simple_polygon(rng, 7 + q % 5, radius=(0.15 if q % 2 else 0.4, 1.0))
+        out.append((f"star{q}", outer, [], po.points_inside(rng, outer, [], q % 6, margin=0.03)))
+    for q in range(4):
+        outer = po.convex_polygon(rng, 5 + q)
+        out.append((f"convex{q}", outer, [], po.points_inside(rng, outer, [], 3 + q, margin=0.03)))
+    for q in range(3):
+        outer = po.comb_polygon(rng, 2 + q % 2)
+        out.append((f"comb{q}", outer, [], po.points_inside(rng, outer, [], q, margin=0.02)))
+    for q in range(3):
+        outer = po.collinear_run_polygon(rng, q)
+        out.append((f"collinear{q}", outer, [], po.points_inside(rng, outer, [], 2 + q, margin=0.03)))
+    for q in range(4):
+        outer, holes = po.polygon_with_hole(rng)
+        out.append((f"hole{q}", outer, holes, po.points_inside(rng, outer, holes, q, margin=0.03)))
+    out.append(("bay", po.bay_polygon(), [], np.zeros((0, 2))))
+    return out
+
+
+INSTANCES = _instances()
+
+
+def _solve(outer, holes, inner, z_all, k, objective, hull):
+    xy, _, _ = po.polygon_points(outer, holes, inner)
+    nb = len(xy) - len(inner)
+    polygon = core.prepare_polygon(outer, holes, inner, z_all[nb:], z_all[:nb])
+    # prepare_polygon may reverse rings; map its vertex order back to the oracle's by position.
+    return polygon, core.polygon_tin(polygon, k=k, objective=objective, boundary_minima=hull,
+                                     smallest=False)
+
+
+@pytest.mark.parametrize("name,outer,holes,inner", INSTANCES, ids=[i[0] for i in INSTANCES])
+def test_polygon_tin_matches_the_oracle(name, outer, holes, inner):
+    rng = np.random.default_rng(len(name) * 31 + len(inner))
+    xy, edges, ring_of = po.polygon_points(outer, holes, inner)
+    z = np.where(ring_of >= 0, 2 + rng.random(len(xy)), rng.random(len(xy)))
+    for k in range(6):
+        for objective, hull in ((0, False), (0, True), (1, False)):
+            expected, _ = po.polygon_ilp_optimum(outer, holes, inner, z, k, OBJECTIVES[objective],
+                                                 boundary_minima=hull)
+            if expected is None:
+                with pytest.raises(core.NoTriangulationError):
+                    _solve(outer, holes, inner, z, k, objective, hull)
+                continue
+            polygon, tin = _solve(outer, holes, inner, z, k, objective, hull)
+            assert tin.optimal, (name, k, objective)
+            # A valid triangulation of the polygon (exact), with orders <= k by brute force.
+            po.check_polygon_triangulation(polygon.xy, polygon.boundary, tin.triangles, k=k)
+            assert oracle.brute_force_orders(polygon.xy, tin.triangles).max() <= k
+            value = po.polygon_objective_value(polygon.xy, polygon.z, tin.triangles,
+                                               OBJECTIVES[objective], polygon.on_boundary, hull)
+            assert tin.report.value == pytest.approx(value, rel=1e-12)
+            if objective == 0:
+                assert value == expected, (name, k, hull)
+            else:
+                assert math.isclose(value, expected, rel_tol=1e-9), (name, k)
+
+
+@pytest.mark.parametrize("name,outer,holes,inner", INSTANCES[::3], ids=[i[0] for i in INSTANCES[::3]])
+def test_smallest_order_matches_the_oracle(name, outer, holes, inner):
+    polygon = core.prepare_polygon(outer, holes, inner)
+    assert core.smallest_order(polygon) == po.smallest_order(outer, holes, inner)
+
+
+def test_no_triangulation_reports_the_smallest_k():
+    outer = po.bay_polygon()
+    least = po.smallest_order(outer, [], [])
+    assert least >= 1
+    with pytest.raises(core.NoTriangulationError) as info:
+        core.polygon_tin(core.prepare_polygon(outer), k=least - 1, objective=1)
+    assert info.value.smallest_k == least and f"smallest K with one is {least}" in str(info.value)
+
+
+def test_convex_polygon_equals_the_point_set_optimum():
+    # A convex polygon of its hull vertices with points inside is the point-set problem.
+    rng = np.random.default_rng(3)
+    for trial in range(10):
+        outer = po.convex_polygon(rng, 8)
+        inner = po.points_inside(rng, outer, [], 25, margin=0.02)
+        polygon = core.prepare_polygon(outer, [], inner, rng.random(25), rng.random(8))
+        for k, objective in ((1, 0), (2, 1), (3, 0)):
+            mine = core.polygon_tin(polygon, k=k, objective=objective, boundary_minima=True)
+            theirs = core.orderk(polygon.xy, polygon.z, k=k, objective=objective, hull_minima=True)
+            assert mine.report.value == pytest.approx(theirs.report.value, rel=1e-12)
+
+
+@pytest.mark.parametrize("bad,message", [
+    ([[0, 0], [1, 1], [1, 0], [0, 1]], "not valid"),
+    ([[0, 0], [1, 0], [1, 0], [0, 1]], "repeats a vertex"),
+    ([[0, 0], [1, 0], [2, 0]], "zero area|not valid"),
+])
+def test_invalid_polygons_are_refused(bad, message):
+    with pytest.raises(InputError, match=message):
+        core.prepare_polygon(bad)
+
+
+def test_points_outside_or_on_the_boundary_are_dropped():
+    polygon = core.prepare_polygon([[0, 0], [4, 0], [4, 4], [0, 4]],
+                                   inner=[[1, 1], [5, 5], [4, 2], [2, 3]], inner_z=[1, 2, 3, 4])
+    assert polygon.dropped == 2 and len(polygon.z) == 6
+    # Ring vertices take the z of the nearest point given when the polygon has none.
+    assert polygon.z[:4].tolist() == [1.0, 3.0, 2.0, 4.0]
+
+
+def test_hole_touching_the_outer_ring_is_refused():
+    with pytest.raises(InputError, match="touch|not valid"):
+        core.prepare_polygon([[0, 0], [4, 0], [4, 4], [0, 4]], [[[2, 0], [3, 1], [1, 1]]])
+
+
+def test_cancel_stops_the_run():
+    rng = np.random.default_rng(1)
+    angles = np.linspace(0, 2 * np.pi, 30, endpoint=False)
+    outer = np.column_stack([np.cos(angles), np.sin(angles)])
+    inner = (rng.random((4000, 2)) - 0.5) * 1.4  # prepare_polygon drops those outside
+    polygon = core.prepare_polygon(outer, [], inner, rng.random(len(inner)))
+    with pytest.raises(core.CanceledError):
+        core.polygon_tin(polygon, k=3, is_canceled=lambda: True)
+    # Also while searching for the smallest K (the boundary is coarse: K = 0 fails).
+    calls = []
+    with pytest.raises(core.CanceledError):
+        core.polygon_tin(polygon, k=0, is_canceled=lambda: calls.append(1) or len(calls) > 3)
