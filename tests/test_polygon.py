@@ -12,7 +12,8 @@ import polygon_oracle as po
 from optimal_tin import core
 from optimal_tin.core.errors import InputError
 
-OBJECTIVES = {0: "minima", 1: "length"}
+OBJECTIVES = {0: "minima", 1: "length", 2: "min_angle", 3: "max_area", 4: "max_edge"}
+CASES = ((0, False), (0, True), (1, False), (2, False), (3, False), (4, False))
 
 
 def _instances():
@@ -55,7 +56,7 @@ def test_polygon_tin_matches_the_oracle(name, outer, holes, inner):
     xy, edges, ring_of = po.polygon_points(outer, holes, inner)
     z = np.where(ring_of >= 0, 2 + rng.random(len(xy)), rng.random(len(xy)))
     for k in range(6):
-        for objective, hull in ((0, False), (0, True), (1, False)):
+        for objective, hull in CASES:
             expected, _ = po.polygon_ilp_optimum(outer, holes, inner, z, k, OBJECTIVES[objective],
                                                  boundary_minima=hull)
             if expected is None:
@@ -72,8 +73,10 @@ def test_polygon_tin_matches_the_oracle(name, outer, holes, inner):
             assert tin.report.value == pytest.approx(value, rel=1e-12)
             if objective == 0:
                 assert value == expected, (name, k, hull)
-            else:
+            elif objective == 1:
                 assert math.isclose(value, expected, rel_tol=1e-9), (name, k)
+            else:  # bottleneck: exact ranks, so the same triangle measure
+                assert math.isclose(value, expected, rel_tol=1e-12), (name, k, objective)
 
 
 @pytest.mark.parametrize("name,outer,holes,inner", INSTANCES[::3], ids=[i[0] for i in INSTANCES[::3]])
@@ -139,3 +142,35 @@ def test_cancel_stops_the_run():
     calls = []
     with pytest.raises(core.CanceledError):
         core.polygon_tin(polygon, k=0, is_canceled=lambda: calls.append(1) or len(calls) > 3)
+
+
+def test_point_set_bottleneck_objectives_match_the_oracle():
+    # orderktin with objectives 2-4 against the polygon oracle on the convex hull polygon.
+    from scipy.spatial import ConvexHull
+    rng = np.random.default_rng(5)
+    integer_program = 0
+    for trial in range(12):
+        n = 9 + trial % 9 if trial < 8 else 40  # the larger ones have faces with points inside
+        xy, z = rng.random((n, 2)), rng.random(n)
+        hull = ConvexHull(xy).vertices
+        inner = np.delete(xy, hull, axis=0)
+        z_oracle = np.concatenate([z[hull], np.delete(z, hull)])
+        for k in (range(4) if n < 40 else (4, 5)):
+            for objective in (2, 3, 4):
+                tin = core.orderk(xy, z, k=k, objective=objective)
+                expected, _ = po.polygon_ilp_optimum(xy[hull], [], inner, z_oracle, k,
+                                                     OBJECTIVES[objective])
+                assert math.isclose(tin.report.value, expected, rel_tol=1e-12), (trial, k, objective)
+                assert tin.optimal
+                integer_program += tin.report.exact_fallback_faces
+    assert integer_program > 0  # the integer program's bottleneck form was exercised
+
+
+def test_largest_smallest_angle_is_the_delaunay_angle():
+    # The Delaunay triangulation maximizes the smallest angle over all triangulations, and it is
+    # order 0: so objective 2 gives its smallest angle for every K.
+    rng = np.random.default_rng(11)
+    xy, z = rng.random((400, 2)), rng.random(400)
+    delaunay = core.delaunay(xy, z).attributes["min_angle_deg"].min()
+    for k in (0, 2, 4):
+        assert core.orderk(xy, z, k=k, objective=core.OBJECTIVE_MIN_ANGLE).report.value == delaunay

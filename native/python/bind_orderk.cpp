@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "callbacks.hpp"
+#include "objectives.hpp"
 #include "optimaltin/delaunay.hpp"
 #include "optimaltin/hilbert.hpp"
 #include "optimaltin/orderk.hpp"
@@ -25,6 +26,7 @@ struct Run {
   optimaltin::OrderKCandidates candidates;
   optimaltin::OrderKSubdivision subdivision;
   optimaltin::OrderKSolution solution;
+  TriangleCosts costs;  // bottleneck objectives
   double t_delaunay = 0, t_candidates = 0, t_subdivision = 0, t_optimize = 0;
 };
 
@@ -103,11 +105,13 @@ py::list face_dicts(const Run& run) {
   for (std::size_t f = 0; f < faces.size(); ++f)
     for (std::int32_t r : faces[f]) face_of[r] = static_cast<std::int32_t>(f);
   std::vector<std::vector<std::int32_t>> tri(faces.size()), sides(faces.size()),
-      delaunay(faces.size());
+      delaunay(faces.size()), costs(faces.size());
   for (std::size_t t = 0; t < c.num_triangles(); ++t)
-    if (s.triangle_alive[t] && face_of[s.triangle_region[t]] >= 0)
-      tri[face_of[s.triangle_region[t]]].insert(tri[face_of[s.triangle_region[t]]].end(),
-                                                &c.triangles[3 * t], &c.triangles[3 * t + 3]);
+    if (s.triangle_alive[t] && face_of[s.triangle_region[t]] >= 0) {
+      std::int32_t f = face_of[s.triangle_region[t]];
+      tri[f].insert(tri[f].end(), &c.triangles[3 * t], &c.triangles[3 * t + 3]);
+      if (!run.costs.rank.empty()) costs[f].push_back(run.costs.rank[t]);
+    }
   for (std::size_t h = 0; h < run.dt.triangles.size(); ++h) {
     std::int32_t f = face_of[s.dt_triangle_region[h / 3]];
     if (f < 0) continue;
@@ -131,6 +135,7 @@ py::list face_dicts(const Run& run) {
     face["fixed_sides"] = to_numpy(to_original(run, std::move(sides[f])), {ns, 2});
     face["delaunay"] = to_numpy(to_original(run, std::move(delaunay[f])), {nd, 3});
     face["tokens"] = to_numpy(to_original(run, tokens), {static_cast<py::ssize_t>(tokens.size())});
+    face["costs"] = to_numpy(std::move(costs[f]), {static_cast<py::ssize_t>(costs[f].size())});
     out.append(face);
   }
   return out;
@@ -164,7 +169,7 @@ void bind_orderk(py::module_& m) {
       [](PointArray xy, IndexArray rank, int k, int objective, bool hull_minima,
          py::object progress, py::object is_canceled) {
         if (k < 0) throw py::value_error("k must be >= 0");
-        if (objective != 0 && objective != 1) throw py::value_error("objective must be 0 or 1");
+        ObjectiveChoice choice = objective_choice(objective);
         const auto* points = checked_points(xy);
         auto n = static_cast<std::size_t>(xy.shape(0));
         if (rank.ndim() != 1 || static_cast<std::size_t>(rank.shape(0)) != n)
@@ -179,9 +184,12 @@ void bind_orderk(py::module_& m) {
           std::vector<std::int32_t> sorted_rank(n);
           for (std::size_t i = 0; i < n; ++i) sorted_rank[i] = rank.data()[run.original[i]];
           auto hull = optimaltin::hull_vertices(run.dt, n);
+          if (choice.native == optimaltin::OrderKObjective::bottleneck)
+            run.costs = triangle_costs(run.points.data(), run.candidates, choice.measure);
           run.solution = optimaltin::order_k_optimize(
               run.points.data(), sorted_rank.data(), n, hull.data(), run.candidates, run.subdivision,
-              static_cast<optimaltin::OrderKObjective>(objective), hull_minima, monitor);
+              choice.native, hull_minima, monitor,
+              run.costs.rank.empty() ? nullptr : run.costs.rank.data());
           run.t_optimize = seconds_since(t0);
         }
         py::dict out = structure_dict(run, false);
@@ -198,6 +206,8 @@ void bind_orderk(py::module_& m) {
         out["dt_triangles"] = to_numpy(to_original(run, run.dt.triangles), {m3, 3});
         out["dt_halfedges"] = to_numpy(std::vector<std::int32_t>(run.dt.halfedges), {3 * m3});
         out["dp_value"] = run.solution.dp_value;
+        out["rank_measure"] = to_numpy(std::vector<double>(run.costs.rank_measure),
+                                       {static_cast<py::ssize_t>(run.costs.rank_measure.size())});
         out["hard_faces"] = face_dicts(run);
         py::dict stats = out["stats"];
         stats["coupled_vertices"] = run.solution.coupled_vertices;
@@ -209,5 +219,7 @@ void bind_orderk(py::module_& m) {
       py::arg("hull_minima") = false, py::arg("progress") = py::none(),
       py::arg("is_canceled") = py::none(),
       "Optimal order-k triangulation by the dynamic programs; faces the integer program must "
-      "solve are returned in 'hard_faces'. objective: 0 fewest local minima, 1 least length.");
+      "solve are returned in 'hard_faces'. objective: 0 fewest local minima, 1 least length, "
+      "2-4 bottleneck (largest smallest angle, smallest largest area, shortest longest edge; "
+      "dp_value and the faces' 'costs' are exact ranks, 'rank_measure' their values).");
 }

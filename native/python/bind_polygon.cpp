@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "callbacks.hpp"
+#include "objectives.hpp"
 #include "optimaltin/delaunay.hpp"
 #include "optimaltin/hilbert.hpp"
 #include "optimaltin/orderk.hpp"
@@ -21,17 +22,19 @@ double seconds_since(Clock::time_point t) {
 // vertices whose local-minimum status it decides. Vertex ids as given.
 py::list polygon_faces(const optimaltin::OrderKCandidates& c, const optimaltin::OrderKSubdivision& s,
                        const optimaltin::OrderKSolution& solution,
-                       const std::vector<std::int32_t>& original) {
+                       const std::vector<std::int32_t>& original,
+                       const std::vector<std::int32_t>& cost) {
   const auto& faces = solution.hard_faces;
   std::vector<std::int32_t> face_of(s.regions.size(), -1);
   for (std::size_t f = 0; f < faces.size(); ++f)
     for (std::int32_t r : faces[f]) face_of[r] = static_cast<std::int32_t>(f);
-  std::vector<std::vector<std::int32_t>> tri(faces.size()), sides(faces.size());
+  std::vector<std::vector<std::int32_t>> tri(faces.size()), sides(faces.size()), costs(faces.size());
   std::vector<std::uint8_t> side_taken(2 * c.num_edges(), 0);
   for (std::size_t t = 0; t < c.num_triangles(); ++t) {
     if (!s.triangle_alive[t]) continue;
     std::int32_t f = face_of[s.triangle_region[t]];
     if (f < 0) continue;
+    if (!cost.empty()) costs[f].push_back(cost[t]);
     for (int i = 0; i < 3; ++i) {
       tri[f].push_back(original[c.triangles[3 * t + i]]);
       std::int32_t d = c.triangle_edges[3 * t + i];
@@ -53,6 +56,7 @@ py::list polygon_faces(const optimaltin::OrderKCandidates& c, const optimaltin::
     face["fixed_sides"] = to_numpy(std::move(sides[f]), {static_cast<py::ssize_t>(sides[f].size() / 2), 2});
     face["delaunay"] = to_numpy(std::vector<std::int32_t>(), {0, 3});  // no fallback triangulation
     face["tokens"] = to_numpy(std::move(tokens), {static_cast<py::ssize_t>(tokens.size())});
+    face["costs"] = to_numpy(std::move(costs[f]), {static_cast<py::ssize_t>(costs[f].size())});
     out.append(face);
   }
   return out;
@@ -66,7 +70,7 @@ void bind_polygon(py::module_& m) {
       [](PointArray xy, IndexArray boundary, IndexArray rank, int k, int objective,
          bool boundary_minima, py::object progress, py::object is_canceled) {
         if (k < 0) throw py::value_error("k must be >= 0");
-        if (objective != 0 && objective != 1) throw py::value_error("objective must be 0 or 1");
+        ObjectiveChoice choice = objective_choice(objective);
         const auto* input = as_points(xy, "xy");
         auto n = static_cast<std::size_t>(xy.shape(0));
         if (boundary.ndim() != 2 || boundary.shape(1) != 2 || boundary.shape(0) < 3)
@@ -83,6 +87,7 @@ void bind_polygon(py::module_& m) {
         optimaltin::OrderKCandidates c;
         optimaltin::OrderKSubdivision s;
         optimaltin::OrderKSolution solution;
+        TriangleCosts costs;
         double t_delaunay, t_candidates, t_subdivision, t_optimize;
         {
           py::gil_scoped_release release;
@@ -111,10 +116,12 @@ void bind_polygon(py::module_& m) {
           t_subdivision = seconds_since(t0);
           t0 = Clock::now();
           monitor.set_stage(0.75, 1.0);
+          if (choice.native == optimaltin::OrderKObjective::bottleneck)
+            costs = triangle_costs(points.data(), c, choice.measure);
           if (!s.infeasible)
             solution = optimaltin::order_k_optimize(
-                points.data(), sorted_rank.data(), n, on_boundary.data(), c, s,
-                static_cast<optimaltin::OrderKObjective>(objective), boundary_minima, monitor);
+                points.data(), sorted_rank.data(), n, on_boundary.data(), c, s, choice.native,
+                boundary_minima, monitor, costs.rank.empty() ? nullptr : costs.rank.data());
           t_optimize = seconds_since(t0);
         }
         py::dict out;
@@ -132,7 +139,9 @@ void bind_polygon(py::module_& m) {
         out["region_triangles"] = to_numpy(std::move(sizes), {nr});
         out["region_components"] = to_numpy(std::move(components), {nr});
         out["dp_value"] = solution.dp_value;
-        out["hard_faces"] = s.infeasible ? py::list() : polygon_faces(c, s, solution, original);
+        out["hard_faces"] = s.infeasible ? py::list() : polygon_faces(c, s, solution, original, costs.rank);
+        out["rank_measure"] = to_numpy(std::move(costs.rank_measure),
+                                       {static_cast<py::ssize_t>(costs.rank_measure.size())});
         std::int64_t alive = 0, fixed = 0, alive_triangles = 0;
         for (std::size_t e = 0; e < s.edge_alive.size(); ++e) alive += s.edge_alive[e], fixed += s.edge_fixed[e];
         for (auto a : s.triangle_alive) alive_triangles += a;
@@ -155,6 +164,8 @@ void bind_polygon(py::module_& m) {
       py::arg("is_canceled") = py::none(),
       "Optimal order-k triangulation of a polygon: xy holds its vertices and the points inside, "
       "boundary its edges (directed, polygon on the left: outer ring counter-clockwise, holes "
-      "clockwise). Faces the integer program must solve are in 'hard_faces'; 'infeasible' is "
-      "true when no order-k triangulation exists.");
+      "clockwise). objective: 0 fewest local minima, 1 least length, 2-4 bottleneck (largest "
+      "smallest angle, smallest largest area, shortest longest edge; dp_value and the faces' "
+      "'costs' are exact ranks, 'rank_measure' their values). Faces the integer program must "
+      "solve are in 'hard_faces'; 'infeasible' is true when no order-k triangulation exists.");
 }

@@ -12,6 +12,10 @@
 // is better (if w is not a minimum in the optimum, the child giving it a lower neighbour proves
 // it; if it is, both children agree) -- the same minimum over "who counts w" the paper writes out.
 //
+// Bottleneck (minimise the largest cost of a triangle, the costs being exact ranks of a measure):
+// a node's value is the smallest, over its triangles, of the largest of the triangle's cost and
+// its children's values; regions are independent, and the result is their maximum.
+//
 // Across regions the same idea is exact: a vertex v whose fixed edges all go up is a minimum iff
 // no region around it gives it a lower neighbour, so the optimum is the minimum, over designating
 // one region to count v, of the sum of independent region optima. A region that cannot give v a
@@ -37,8 +41,10 @@ constexpr std::int64_t kMaxDesignations = 4096;
 class RegionSolver {
  public:
   RegionSolver(const Point* p, const std::int32_t* rank, std::size_t n,
-               const OrderKCandidates& c, const OrderKSubdivision& s, OrderKObjective objective)
+               const OrderKCandidates& c, const OrderKSubdivision& s, OrderKObjective objective,
+               const std::int32_t* cost)
       : p_(p), rank_(rank), c_(c), s_(s), minima_(objective == OrderKObjective::minima),
+        bottleneck_(objective == OrderKObjective::bottleneck), cost_(cost),
         local_(2 * c.num_edges(), -1), token_(n, 0) {}
 
   std::vector<std::uint8_t>& tokens() { return token_; }
@@ -52,8 +58,9 @@ class RegionSolver {
     if (root & 1) std::swap(x, y);
     evaluate(root);
     int flags = minima_ ? token_[x] * 2 + token_[y] : 0;
-    double value = minima_ ? static_cast<double>(mins_[local_[root]][flags]) : lens_[local_[root]];
-    if (minima_ ? mins_[local_[root]][flags] >= kInfinite : std::isinf(value))
+    std::int32_t count = minima_ ? mins_[local_[root]][flags] : bottleneck_ ? worst_[local_[root]] : 0;
+    double value = minima_ || bottleneck_ ? static_cast<double>(count) : lens_[local_[root]];
+    if (minima_ || bottleneck_ ? count >= kInfinite : std::isinf(value))
       value = std::numeric_limits<double>::infinity();
     else if (chosen)
       reconstruct(root, flags, *chosen);
@@ -61,6 +68,7 @@ class RegionSolver {
     nodes_.clear();
     mins_.clear();
     lens_.clear();
+    worst_.clear();
     state_.clear();
     return value;
   }
@@ -90,6 +98,7 @@ class RegionSolver {
       nodes_.push_back(d);
       state_.push_back(0);
       if (minima_) mins_.push_back({kInfinite, kInfinite, kInfinite, kInfinite});
+      else if (bottleneck_) worst_.push_back(kInfinite);
       else lens_.push_back(std::numeric_limits<double>::infinity());
     }
     return local_[d];
@@ -108,11 +117,21 @@ class RegionSolver {
           std::int32_t v = minima_value(st, flags >> 1, flags & 1, nullptr);
           mins_[me][flags] = std::min(mins_[me][flags], v);
         }
+      } else if (bottleneck_) {
+        worst_[me] = std::min(worst_[me], bottleneck_value(st));
       } else {
         double v = child_length(st.left) + child_length(st.right);
         lens_[me] = std::min(lens_[me], v);
       }
     }
+  }
+
+  // The largest cost under `st`: its own and its children's (a fixed side adds nothing).
+  std::int32_t bottleneck_value(const Step& st) const {
+    std::int32_t v = cost_[st.t];
+    if (!fixed(st.left)) v = std::max(v, worst_[local_[st.left]]);
+    if (!fixed(st.right)) v = std::max(v, worst_[local_[st.right]]);
+    return v;
   }
 
   double child_length(std::int32_t d) const {
@@ -181,6 +200,10 @@ class RegionSolver {
           int cw = token_[st.w] && rank_[st.x] > rank_[st.w] && rank_[st.y] > rank_[st.w];
           if (!fixed(st.left)) stack.push_back({st.left, fx2 * 2 + (option == 0 ? cw : 0)});
           if (!fixed(st.right)) stack.push_back({st.right, (option == 1 ? cw : 0) * 2 + fy2});
+        } else if (bottleneck_) {
+          if (bottleneck_value(st) != worst_[me]) continue;
+          if (!fixed(st.left)) stack.push_back({st.left, 0});
+          if (!fixed(st.right)) stack.push_back({st.right, 0});
         } else {
           if (child_length(st.left) + child_length(st.right) != lens_[me]) continue;
           if (!fixed(st.left)) stack.push_back({st.left, 0});
@@ -197,11 +220,13 @@ class RegionSolver {
   const std::int32_t* rank_;
   const OrderKCandidates& c_;
   const OrderKSubdivision& s_;
-  bool minima_;
+  bool minima_, bottleneck_;
+  const std::int32_t* cost_;
   std::vector<std::int32_t> local_, nodes_;
   std::vector<std::uint8_t> state_, token_;
   std::vector<std::array<std::int32_t, 4>> mins_;
   std::vector<double> lens_;
+  std::vector<std::int32_t> worst_;
 };
 
 }  // namespace
@@ -209,10 +234,25 @@ class RegionSolver {
 OrderKSolution order_k_optimize(const Point* points, const std::int32_t* rank, std::size_t n,
                                 const std::uint8_t* boundary, const OrderKCandidates& c,
                                 const OrderKSubdivision& s, OrderKObjective objective,
-                                bool hull_minima, Progress& progress) {
+                                bool hull_minima, Progress& progress,
+                                const std::int32_t* triangle_cost) {
   OrderKSolution out;
-  RegionSolver solver(points, rank, n, c, s, objective);
+  if (objective == OrderKObjective::bottleneck && triangle_cost == nullptr)
+    throw std::invalid_argument("order_k_optimize: the bottleneck objective needs costs");
+  RegionSolver solver(points, rank, n, c, s, objective, triangle_cost);
   std::size_t nr = s.regions.size();
+  if (objective == OrderKObjective::bottleneck) {
+    out.dp_value = -1;  // no triangle yet
+    for (std::size_t r = 0; r < nr; ++r) {
+      if (s.regions[r].simply_connected())
+        out.dp_value = std::max(out.dp_value, solver.solve(static_cast<std::int32_t>(r), &out.triangles));
+      else
+        out.hard_faces.push_back({static_cast<std::int32_t>(r)}), out.hard_face_tokens.emplace_back();
+      progress.tick(static_cast<double>(r) / static_cast<double>(nr));
+    }
+    out.infeasible = std::isinf(out.dp_value);
+    return out;
+  }
   if (objective == OrderKObjective::length) {
     for (std::size_t e = 0; e < c.num_edges(); ++e)
       if (s.edge_fixed[e]) {

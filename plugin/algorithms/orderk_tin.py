@@ -10,7 +10,12 @@ OBJECTIVE = "OBJECTIVE"
 HULL_MINIMA = "HULL_MINIMA"
 TIME_LIMIT = "TIME_LIMIT"
 
-OBJECTIVE_OPTIONS = ("Fewest local minima", "Least total edge length")
+OBJECTIVE_OPTIONS = ("Fewest local minima", "Least total edge length", "Largest smallest angle",
+                     "Smallest largest triangle area", "Shortest longest edge")
+
+#: What the value of each objective measures (for the log).
+OBJECTIVE_VALUE_NAMES = ("Local minima", "Total edge length", "Smallest angle (degrees)",
+                         "Largest triangle area", "Longest edge")
 
 EXTRA_OUTPUTS = (
     ("DELAUNAY_LOCAL_MINIMA", "Local minima of the Delaunay TIN (same hull rule as the objective)",
@@ -35,7 +40,9 @@ the run slows down.</p>
 <h3>Parameters</h3>
 <p><b>K</b> (default 2): the largest order allowed. 0 gives a Delaunay TIN (where points are
 cocircular, the Delaunay TIN best for the objective); 1-5 is the useful range for terrain.<br>
-<b>OBJECTIVE</b>: 0 = fewest local minima (default), 1 = least total edge length.<br>
+<b>OBJECTIVE</b>: 0 = fewest local minima (default), 1 = least total edge length; the
+bottleneck measures 2 = largest smallest angle (best-shaped triangles), 3 = smallest largest
+triangle area, 4 = shortest longest edge (each decided on exact comparisons of the measures).<br>
 <b>HULL_MINIMA</b> (default false): also count convex-hull vertices as local minima in the
 objective (LOCAL_MINIMA never counts them; LOCAL_MINIMA_WITH_HULL does).<br>
 <b>TIME_LIMIT</b> (seconds, default 600): the budget for the integer programs together. A face not
@@ -96,7 +103,7 @@ class OrderKTinAlgorithm(PointTinAlgorithm):
             feedback.pushInfo(f"Local minima: {int(r.value)} (Delaunay TIN: "
                               f"{int(r.delaunay_value)})")
         else:
-            feedback.pushInfo(f"Total edge length: {r.value:.6f} (Delaunay TIN: "
+            feedback.pushInfo(f"{OBJECTIVE_VALUE_NAMES[objective]}: {r.value:.6f} (Delaunay TIN: "
                               f"{r.delaunay_value:.6f})")
         for face in r.faces:
             if not face["optimal"]:

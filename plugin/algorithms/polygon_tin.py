@@ -44,7 +44,8 @@ the others are dropped (DROPPED_POINTS counts them).<br>
 <b>Elevation of the boundary vertices</b>: the polygon's own Z (PolygonZ); without Z, the z of
 the nearest INPUT point (inside or outside the polygon); without INPUT, z = 0 (fine for the
 length objective).<br>
-<b>K</b> (default 2), <b>OBJECTIVE</b> (0 = fewest local minima, 1 = least total edge length),
+<b>K</b> (default 2), <b>OBJECTIVE</b> (0 = fewest local minima, 1 = least total edge length,
+2 = largest smallest angle, 3 = smallest largest triangle area, 4 = shortest longest edge) and
 <b>TIME_LIMIT</b> as in optimaltin:orderktin. <b>HULL_MINIMA</b>: count the polygon's boundary
 vertices (outer ring and holes) as local minima too.</p>
 <p><b>Order</b>: the number of the polygon's points (its vertices and the points inside) strictly

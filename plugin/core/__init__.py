@@ -14,7 +14,8 @@ from .errors import CanceledError, CollinearPointsError, DuplicatePointsError, I
 from .points import (DUPLICATE_RULES, DUPLICATES_ERROR, DUPLICATES_HIGHEST, DUPLICATES_LOWEST,
                      DUPLICATES_MEAN, PointSet, prepare_points)
 from .mwt import MwtReport, mwt
-from .order_k import OBJECTIVE_LENGTH, OBJECTIVE_MINIMA, OBJECTIVES, OrderKReport, orderk
+from .order_k import (OBJECTIVE_LENGTH, OBJECTIVE_MAX_AREA, OBJECTIVE_MAX_EDGE, OBJECTIVE_MIN_ANGLE,
+                      OBJECTIVE_MINIMA, OBJECTIVES, OrderKReport, orderk)
 from .polygon import (NoTriangulationError, Polygon, PolygonReport, merge_tins, polygon_tin,
                       prepare_polygon, smallest_order)
 from .stabbing import (METHOD_AUTO, METHOD_EXACT, METHOD_HEURISTIC, METHODS, StabbingReport,
@@ -25,7 +26,8 @@ __all__ = [
     "CanceledError", "CollinearPointsError", "DuplicatePointsError", "InputError",
     "DUPLICATE_RULES", "DUPLICATES_ERROR", "DUPLICATES_HIGHEST", "DUPLICATES_LOWEST",
     "DUPLICATES_MEAN", "PointSet", "prepare_points", "Tin", "delaunay", "tin_from_triangles",
-    "OBJECTIVE_LENGTH", "OBJECTIVE_MINIMA", "OBJECTIVES", "OrderKReport", "orderk",
+    "OBJECTIVE_LENGTH", "OBJECTIVE_MAX_AREA", "OBJECTIVE_MAX_EDGE", "OBJECTIVE_MIN_ANGLE",
+    "OBJECTIVE_MINIMA", "OBJECTIVES", "OrderKReport", "orderk",
     "MwtReport", "mwt",
     "NoTriangulationError", "Polygon", "PolygonReport", "merge_tins", "polygon_tin",
     "prepare_polygon", "smallest_order",

@@ -34,8 +34,9 @@ INFEASIBLE = "infeasible: the face has no order-k triangulation"
 
 def solve_face(xy, rank, face, objective, time_limit):
     """Solve one face. Returns ``(triangles (m, 3), value, optimal, message)``; ``value`` is the
-    face's share of the objective (its counted minima, or the length of its non-fixed edges),
-    recomputed from the triangles returned.
+    face's share of the objective (its counted minima, the length of its non-fixed edges, or for
+    the bottleneck objectives 2-4 the largest rank in ``face["costs"]``), recomputed from the
+    triangles returned.
 
     ``face`` is a dict from the native ``orderk``: ``triangles`` (candidates, CCW),
     ``fixed_sides`` (directed, face on the left), ``tokens`` (vertices whose local-minimum status
@@ -61,6 +62,14 @@ def solve_face(xy, rank, face, objective, time_limit):
         # Each free edge is counted once, through its triangles on the left of lo -> hi.
         use = free & forward
         np.add.at(objective_coef, owner[use], lengths[edge[use]] * scale)
+    elif objective >= 2:
+        # Bottleneck: minimise t >= cost_i x_i over the exact integer ranks ``costs``.
+        costs = np.asarray(face["costs"], dtype=np.float64)
+        objective_coef = np.concatenate([objective_coef, [1.0]])
+        integrality = np.concatenate([integrality, [0]])
+        lower_bounds = np.concatenate([lower_bounds, [0.0]])
+        upper_bounds = np.concatenate([upper_bounds, [costs.max() if m else 0.0]])
+        nvar += 1
     else:
         tokens = np.unique(face["tokens"])
         ny = len(tokens)
@@ -78,7 +87,13 @@ def solve_face(xy, rank, face, objective, time_limit):
         upper_bounds = np.concatenate([upper_bounds, np.ones(ny)])
         nvar += ny
     constraints = [system.constraint(nvar)]
-    if objective != 1 and nvar > m:
+    if objective >= 2:
+        rows = np.concatenate([np.arange(m), np.arange(m)])
+        cols = np.concatenate([np.arange(m), np.full(m, m)])
+        vals = np.concatenate([costs, -np.ones(m)])
+        constraints.append(LinearConstraint(
+            coo_matrix((vals, (rows, cols)), shape=(m, nvar)).tocsr(), -np.inf, 0.0))
+    elif objective != 1 and nvar > m:
         er, ec = extra_rows
         constraints.append(LinearConstraint(
             coo_matrix((np.ones(len(er)), (er, ec)), shape=(nvar - m, nvar)).tocsr(), 1.0, np.inf))
@@ -101,6 +116,8 @@ def solve_face(xy, rank, face, objective, time_limit):
     used &= ~is_fixed
     if objective == 1:
         value = math.fsum(lengths[used])
+    elif objective >= 2:
+        value = int(costs[chosen].max())  # the rank; exact whatever the solver's tolerance
     else:
         lowered = np.zeros(len(rank), dtype=bool)
         lowered[high[used]] = True

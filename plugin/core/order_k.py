@@ -19,7 +19,11 @@ from .tin import Tin, _call_native
 
 #: Values of the ``OBJECTIVE`` parameter.
 OBJECTIVE_MINIMA, OBJECTIVE_LENGTH = 0, 1
-OBJECTIVES = ("fewest local minima", "least total edge length")
+#: Bottleneck objectives (Theorem 1 with a max-combined measure): the largest smallest angle, the
+#: smallest largest triangle area, the shortest longest edge.
+OBJECTIVE_MIN_ANGLE, OBJECTIVE_MAX_AREA, OBJECTIVE_MAX_EDGE = 2, 3, 4
+OBJECTIVES = ("fewest local minima", "least total edge length", "largest smallest angle",
+              "smallest largest triangle area", "shortest longest edge")
 
 #: Faces with more order-k triangles than this are not given to the integer program (its memory
 #: grows far faster than the face); they keep a heuristic solution and OPTIMAL becomes false.
@@ -65,7 +69,9 @@ def orderk(points, z=None, k=2, objective=OBJECTIVE_MINIMA, hull_minima=False, t
     ----------
     points : PointSet, or array_like (n, 2) of x, y (then ``z`` is required)
     k : int >= 0, the largest number of points allowed strictly inside a triangle's circumcircle
-    objective : OBJECTIVE_MINIMA (fewest local minima) or OBJECTIVE_LENGTH (least total length)
+    objective : OBJECTIVE_MINIMA (fewest local minima), OBJECTIVE_LENGTH (least total length),
+        or a bottleneck: OBJECTIVE_MIN_ANGLE (largest smallest angle), OBJECTIVE_MAX_AREA
+        (smallest largest triangle), OBJECTIVE_MAX_EDGE (shortest longest edge)
     hull_minima : bool, count convex hull vertices as local minima too
     time_limit : float, seconds for all the faces solved by the integer program together
     progress, is_canceled : callables as in ``delaunay``
@@ -90,8 +96,7 @@ def orderk(points, z=None, k=2, objective=OBJECTIVE_MINIMA, hull_minima=False, t
     k = int(k)
     if k < 0:
         raise InputError(f"K must be a non-negative integer, got {k}")
-    if objective not in (OBJECTIVE_MINIMA, OBJECTIVE_LENGTH):
-        raise InputError(f"OBJECTIVE must be 0 or 1, got {objective}")
+    check_objective(objective)
     if not time_limit or time_limit <= 0:
         raise InputError(f"TIME_LIMIT must be positive, got {time_limit}")
     rank = vertex_rank(points.z)
@@ -164,7 +169,7 @@ def orderk(points, z=None, k=2, objective=OBJECTIVE_MINIMA, hull_minima=False, t
     report.value = measure(tin, objective, hull_minima)
     report.delaunay_value = measure(delaunay, objective, hull_minima)
     if all(v is not None for v in face_values):
-        _check_dynamic_program(report.value, result["dp_value"] + sum(face_values), objective)
+        check_optimized_value(report.value, result, face_values, objective)
     tin.report = report
     tin.delaunay_local_min = delaunay.local_min_with_hull if hull_minima else delaunay.local_min
     report.delaunay_local_minima = int(tin.delaunay_local_min.sum())
@@ -224,16 +229,36 @@ def _triangle_keys(triangles, n):
     return np.array([f"{a},{b},{c}" for a, b, c in t.tolist()])
 
 
+def check_objective(objective):
+    if objective not in range(len(OBJECTIVES)):
+        raise InputError(f"OBJECTIVE must be one of 0..{len(OBJECTIVES) - 1} "
+                         f"({', '.join(f'{i} = {name}' for i, name in enumerate(OBJECTIVES))}), "
+                         f"got {objective}")
+
+
 def measure(tin, objective, hull_minima):
-    """The objective of a TIN: number of local minima, or total edge length."""
+    """The objective of a TIN: number of local minima, total edge length, smallest angle
+    (degrees), largest triangle area or longest edge."""
     if objective == OBJECTIVE_LENGTH:
         return math.fsum(tin.edge_lengths)
+    if objective == OBJECTIVE_MIN_ANGLE:
+        return float(tin.attributes["min_angle_deg"].min())
+    if objective == OBJECTIVE_MAX_AREA:
+        return float(tin.attributes["area"].max())
+    if objective == OBJECTIVE_MAX_EDGE:
+        return float(tin.edge_lengths.max())
     mask = tin.local_min_with_hull if hull_minima else tin.local_min
     return float(mask.sum())
 
 
-def _check_dynamic_program(value, dp_value, objective):
-    """The value recomputed from the triangles must be the one the dynamic programs optimized."""
+def check_optimized_value(value, result, face_values, objective):
+    """The value recomputed from the triangles must be the one the dynamic programs and the
+    integer programs optimized (for the bottleneck objectives: the measure of the largest
+    rank)."""
+    if objective >= OBJECTIVE_MIN_ANGLE:
+        dp_value = float(result["rank_measure"][int(max([result["dp_value"], *face_values]))])
+    else:
+        dp_value = result["dp_value"] + sum(face_values)
     if objective == OBJECTIVE_MINIMA:
         same = value == dp_value
     else:

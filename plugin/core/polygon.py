@@ -21,7 +21,8 @@ import numpy as np
 from . import _native
 from .errors import CanceledError, InputError
 from .face_ilp import INFEASIBLE, solve_face
-from .order_k import OBJECTIVE_LENGTH, OBJECTIVE_MINIMA, measure, vertex_rank
+from .order_k import (OBJECTIVE_LENGTH, OBJECTIVE_MINIMA, check_objective, check_optimized_value,
+                      measure, vertex_rank)
 from .points import PointSet
 from .tin import Tin, _call_native
 
@@ -196,8 +197,7 @@ def polygon_tin(polygon, k=2, objective=OBJECTIVE_MINIMA, boundary_minima=False,
     k = int(k)
     if k < 0:
         raise InputError(f"K must be a non-negative integer, got {k}")
-    if objective not in (OBJECTIVE_MINIMA, OBJECTIVE_LENGTH):
-        raise InputError(f"OBJECTIVE must be 0 or 1, got {objective}")
+    check_objective(objective)
     if not time_limit or time_limit <= 0:
         raise InputError(f"TIME_LIMIT must be positive, got {time_limit}")
     rank = vertex_rank(polygon.z)
@@ -255,11 +255,7 @@ def polygon_tin(polygon, k=2, objective=OBJECTIVE_MINIMA, boundary_minima=False,
               is_canceled=is_canceled)
     tin.on_hull = polygon.on_boundary
     report.value = measure(tin, objective, boundary_minima)
-    expected = result["dp_value"] + sum(face_values)
-    if objective == OBJECTIVE_MINIMA and report.value != expected or \
-            objective == OBJECTIVE_LENGTH and abs(report.value - expected) > 1e-9 * max(1.0, expected):
-        raise RuntimeError(f"internal error: the optimized value {expected} differs from the "
-                           f"value of the result {report.value}")
+    check_optimized_value(report.value, result, face_values, objective)
     tin.report = report
     report.seconds = time.monotonic() - start
     return tin

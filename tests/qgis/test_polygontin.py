@@ -161,3 +161,23 @@ def test_polygontin_qgis_process_polygon_z(tmp_path, env):  # noqa: F811
     # order 2 ((0, 0) and (40, 0) are in its circle), the rectangle's triangles order 1: at
     # K = 2 the lowest corner is the only minimum.
     assert results["LOCAL_MINIMA_WITH_HULL"] == 1 and results["OPTIMAL"] is True
+
+
+@pytest.mark.parametrize("algorithm", ["orderktin", "polygontin"])
+def test_bottleneck_objective_runs_and_reports(algorithm):
+    rng = np.random.default_rng(4)
+    xy, z = points_in_box(rng, 200, np.array([101.0, 1.0]), np.array([149.0, 49.0]))
+    parameters = {"INPUT": memory_points(xy, z), "K": 3, "OBJECTIVE": 3, "OUTPUT": "TEMPORARY_OUTPUT"}
+    if algorithm == "polygontin":
+        parameters["POLYGON"] = polygon_layer([wkt(SQUARE)])
+    feedback = RecordingFeedback()
+    r = run(algorithm, parameters, feedback)
+    assert r["OPTIMAL"] is True and r["MAX_ORDER"] <= 3
+    area = layer_arrays(r["OUTPUT"], ["area"])["area"]
+    assert any("Largest triangle area" in m or "value" in m for m in feedback.infos)
+    from optimal_tin import core
+    if algorithm == "orderktin":
+        expected = core.orderk(xy, z, k=3, objective=3).report.value
+    else:
+        expected = core.polygon_tin(core.prepare_polygon(SQUARE, [], xy, z), k=3, objective=3).report.value
+    assert area.max() == pytest.approx(expected, rel=1e-12)

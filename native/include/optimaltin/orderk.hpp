@@ -90,7 +90,9 @@ OrderKSubdivision polygon_subdivision(const Point* points, std::size_t n,
                                       const std::vector<std::int32_t>& boundary,
                                       Progress& progress);
 
-enum class OrderKObjective { minima = 0, length = 1 };
+// bottleneck: minimise the largest of per-triangle costs (exact ranks of a measure, see
+// triangle_ranks.hpp), given to order_k_optimize.
+enum class OrderKObjective { minima = 0, length = 1, bottleneck = 2 };
 
 struct OrderKSolution {
   std::vector<std::int32_t> triangles;  // candidate triangle ids chosen by the dynamic programs
@@ -99,7 +101,9 @@ struct OrderKSolution {
   std::vector<std::vector<std::int32_t>> hard_faces;
   // Vertices whose local-minimum status each hard face decides (minima objective).
   std::vector<std::vector<std::int32_t>> hard_face_tokens;
-  double dp_value = 0.0;  // objective over the dynamic-program regions (+ fixed parts)
+  // Objective over the dynamic-program regions (+ fixed parts); for bottleneck the largest cost
+  // (-1 when no region was solved by dynamic programming).
+  double dp_value = 0.0;
   std::int64_t coupled_vertices = 0;  // vertices shared by several regions that can lower them
   std::int64_t enumerated_clusters = 0;
   bool infeasible = false;  // a region has no order-k triangulation (polygon variant only)
@@ -111,7 +115,8 @@ struct OrderKSolution {
 OrderKSolution order_k_optimize(const Point* points, const std::int32_t* rank, std::size_t n,
                                 const std::uint8_t* boundary, const OrderKCandidates& candidates,
                                 const OrderKSubdivision& subdivision, OrderKObjective objective,
-                                bool hull_minima, Progress& progress);
+                                bool hull_minima, Progress& progress,
+                                const std::int32_t* triangle_cost = nullptr);
 
 // Vertices on the convex hull of a Delaunay triangulation (ends of its hull half-edges).
 std::vector<std::uint8_t> hull_vertices(const Triangulation& dt, std::size_t n);
