@@ -8,9 +8,9 @@ from qgis.core import (QgsProcessing, QgsProcessingException, QgsProcessingOutpu
                        QgsProcessingParameterFileDestination, QgsProcessingParameterNumber,
                        QgsWkbTypes)
 
-from .common import (DUPLICATE_OPTIONS, DUPLICATES, HELP_OUTPUTS, INPUT, OUTPUT, OUTPUT_EDGES,
-                     OUTPUT_MESH, OUTPUT_VERTICES, TinAlgorithmBase, Z_FIELD, callbacks,
-                     check_canceled, core, measure, sub_feedback)
+from .common import (DUPLICATE_OPTIONS, DUPLICATES, HELP_DEFINITIONS, HELP_OUTPUTS, INPUT,
+                     OUTPUT, OUTPUT_EDGES, OUTPUT_MESH, OUTPUT_VERTICES, TinAlgorithmBase,
+                     Z_FIELD, callbacks, check_canceled, core, measure, sub_feedback)
 from .orderk_tin import HULL_MINIMA, K, OBJECTIVE, OBJECTIVE_OPTIONS, TIME_LIMIT
 from ..io import qgis_io
 
@@ -56,8 +56,9 @@ the run stops.</p>
 """ + HELP_OUTPUTS + """
 <p>Here the triangles, edges and vertices also carry <code>polygon_id</code>; the corners of a
 polygon's boundary have negative ids in <code>v0, v1, v2, fid_in</code>: -1 - their position in
-the polygon's rings (outer ring first); <code>on_hull</code> marks the boundary vertices.</p>
-"""
+the polygon's rings (outer ring first); <code>on_hull</code> marks the boundary vertices (they take the hull's place in
+LOCAL_MINIMA and LOCAL_MINIMA_WITH_HULL).</p>
+""" + HELP_DEFINITIONS
 
 
 class PolygonTinAlgorithm(TinAlgorithmBase):

@@ -53,7 +53,7 @@ def test_provider_lists_its_algorithms(provider):
     assert not provider.icon().isNull()
     ids = sorted(a.id() for a in provider.algorithms())
     assert ids == ["optimaltin:delaunaytin", "optimaltin:minstabbing", "optimaltin:mwt",
-                   "optimaltin:orderktin", "optimaltin:tinstatistics"]
+                   "optimaltin:orderktin", "optimaltin:polygontin", "optimaltin:tinstatistics"]
     for algorithm in provider.algorithms():
         assert algorithm.canExecute() == (True, "")
         help_text = algorithm.shortHelpString()
