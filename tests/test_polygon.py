@@ -174,3 +174,72 @@ def test_largest_smallest_angle_is_the_delaunay_angle():
     delaunay = core.delaunay(xy, z).attributes["min_angle_deg"].min()
     for k in (0, 2, 4):
         assert core.orderk(xy, z, k=k, objective=core.OBJECTIVE_MIN_ANGLE).report.value == delaunay
+
+
+def _exact_pair_measures(xy, z, triangles):
+    """(convex interior edges, largest adjacent area ratio as a Fraction) by exact arithmetic,
+    written independently of the product."""
+    from fractions import Fraction as F
+    P = [(F(float(x)), F(float(y)), F(float(h))) for (x, y), h in zip(xy, z)]
+
+    def area2(t):
+        (ax, ay, _), (bx, by, _), (cx, cy, _) = (P[i] for i in t)
+        return abs((bx - ax) * (cy - ay) - (by - ay) * (cx - ax))
+
+    side = {}
+    for t in triangles:
+        t = [int(v) for v in t]
+        for i in range(3):
+            side[(t[i], t[(i + 1) % 3])] = (tuple(t), t[(i + 2) % 3])
+    convex, worst = 0, F(1)
+    for (x, y), (t, w) in side.items():
+        if (y, x) not in side or x > y:
+            continue
+        u, a = side[(y, x)]
+        px, py, pz = P[x]
+        rows = [[P[i][0] - px, P[i][1] - py, P[i][2] - pz] for i in (y, w, a)]
+        det = (rows[0][0] * (rows[1][1] * rows[2][2] - rows[1][2] * rows[2][1])
+               - rows[0][1] * (rows[1][0] * rows[2][2] - rows[1][2] * rows[2][0])
+               + rows[0][2] * (rows[1][0] * rows[2][1] - rows[1][1] * rows[2][0]))
+        convex += det > 0
+        s1, s2 = area2(t), area2(u)
+        worst = max(worst, max(s1, s2) / min(s1, s2))
+    return convex, worst
+
+
+def test_pair_objectives_match_enumeration():
+    # Theorem 4 on polygons without points inside: the most convex edges and the smallest
+    # largest area ratio of adjacent triangles, against all order-k triangulations.
+    rng = np.random.default_rng(21)
+    checked = 0
+    for trial in range(14):
+        outer = (po.random_simple_polygon(rng, 6 + trial % 5, radius=(0.3, 1.0)) if trial % 3
+                 else po.convex_polygon(rng, 6 + trial % 4))
+        xy, _, _ = po.polygon_points(outer)
+        z = rng.integers(0, 4, size=len(xy)).astype(float) if trial % 2 else rng.random(len(xy))
+        polygon = core.prepare_polygon(outer, vertex_z=z)
+        for k in (0, 1, 3, 6):
+            all_t = list(po.enumerate_polygon_triangulations(outer, [], [], k))
+            if not all_t:
+                with pytest.raises(core.NoTriangulationError):
+                    core.polygon_tin(polygon, k=k, objective=5, smallest=False)
+                continue
+            measures = [_exact_pair_measures(xy, z, t) for t in all_t]
+            most = max(m[0] for m in measures)
+            least_ratio = min(m[1] for m in measures)
+            tin = core.polygon_tin(polygon, k=k, objective=5)
+            mine = _exact_pair_measures(polygon.xy, polygon.z, tin.triangles)
+            assert mine[0] == tin.report.value == most, (trial, k)
+            tin = core.polygon_tin(polygon, k=k, objective=6)
+            mine = _exact_pair_measures(polygon.xy, polygon.z, tin.triangles)
+            assert mine[1] == least_ratio, (trial, k)
+            assert tin.report.value == pytest.approx(float(least_ratio), rel=1e-12)
+            assert oracle.brute_force_orders(polygon.xy, tin.triangles).max() <= k
+            checked += 1
+    assert checked > 30
+
+
+def test_pair_objectives_refuse_points_inside():
+    polygon = core.prepare_polygon([[0, 0], [4, 0], [4, 4], [0, 4]], inner=[[1, 2]], inner_z=[1])
+    with pytest.raises(InputError, match="without points inside"):
+        core.polygon_tin(polygon, k=2, objective=5)

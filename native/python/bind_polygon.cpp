@@ -8,7 +8,9 @@
 #include "objectives.hpp"
 #include "optimaltin/delaunay.hpp"
 #include "optimaltin/hilbert.hpp"
+#include "optimaltin/edge_map.hpp"
 #include "optimaltin/orderk.hpp"
+#include "optimaltin/pair_objectives.hpp"
 
 namespace {
 
@@ -68,9 +70,17 @@ void bind_polygon(py::module_& m) {
   m.def(
       "polygon_orderk",
       [](PointArray xy, IndexArray boundary, IndexArray rank, int k, int objective,
-         bool boundary_minima, py::object progress, py::object is_canceled) {
+         bool boundary_minima, py::object progress, py::object is_canceled,
+         py::array_t<double, py::array::c_style | py::array::forcecast> z) {
         if (k < 0) throw py::value_error("k must be >= 0");
-        ObjectiveChoice choice = objective_choice(objective);
+        // 5 most convex edges, 6 smallest largest area ratio of adjacent triangles (Theorem 4):
+        // a polygon without points inside or holes.
+        bool pairs = objective == 5 || objective == 6;
+        ObjectiveChoice choice = objective_choice(pairs ? 1 : objective);
+        if (pairs && (static_cast<py::ssize_t>(xy.shape(0)) != boundary.shape(0)))
+          throw py::value_error("objectives 5 and 6 need a polygon without points inside or holes");
+        if (pairs && (z.ndim() != 1 || z.shape(0) != xy.shape(0)))
+          throw py::value_error("z must have one entry per point");
         const auto* input = as_points(xy, "xy");
         auto n = static_cast<std::size_t>(xy.shape(0));
         if (boundary.ndim() != 2 || boundary.shape(1) != 2 || boundary.shape(0) < 3)
@@ -87,6 +97,7 @@ void bind_polygon(py::module_& m) {
         optimaltin::OrderKCandidates c;
         optimaltin::OrderKSubdivision s;
         optimaltin::OrderKSolution solution;
+        optimaltin::PairSolution pair_solution;
         TriangleCosts costs;
         double t_delaunay, t_candidates, t_subdivision, t_optimize;
         {
@@ -118,7 +129,27 @@ void bind_polygon(py::module_& m) {
           monitor.set_stage(0.75, 1.0);
           if (choice.native == optimaltin::OrderKObjective::bottleneck)
             costs = triangle_costs(points.data(), c, choice.measure);
-          if (!s.infeasible)
+          if (pairs && !s.infeasible) {
+            std::vector<double> sorted_z(n);
+            for (std::size_t i = 0; i < n; ++i) sorted_z[i] = z.data()[original[i]];
+            optimaltin::EdgeMap ids(n);
+            for (std::size_t e = 0; e < c.num_edges(); ++e)
+              ids.insert(c.edges[2 * e], c.edges[2 * e + 1], static_cast<std::int32_t>(e));
+            std::vector<std::uint8_t> outside(2 * c.num_edges(), 0);
+            std::int32_t root = -1;
+            for (std::size_t i = 0; i < ring.size(); i += 2) {
+              std::int32_t a = ring[i], b = ring[i + 1], d = 2 * ids.find(a, b) + (a < b ? 0 : 1);
+              outside[d ^ 1] = 1;
+              if (root < 0) root = d;
+            }
+            pair_solution = optimaltin::optimize_pairs(
+                points.data(), sorted_z.data(), c, s, outside, root,
+                objective == 5 ? optimaltin::PairObjective::convex_edges
+                               : optimaltin::PairObjective::area_ratio, monitor);
+            solution.triangles = pair_solution.triangles;
+            solution.dp_value = static_cast<double>(pair_solution.value);
+            solution.infeasible = pair_solution.infeasible;
+          } else if (!s.infeasible)
             solution = optimaltin::order_k_optimize(
                 points.data(), sorted_rank.data(), n, on_boundary.data(), c, s, choice.native,
                 boundary_minima, monitor, costs.rank.empty() ? nullptr : costs.rank.data());
@@ -139,6 +170,7 @@ void bind_polygon(py::module_& m) {
         out["region_triangles"] = to_numpy(std::move(sizes), {nr});
         out["region_components"] = to_numpy(std::move(components), {nr});
         out["dp_value"] = solution.dp_value;
+        out["pair_ratio"] = pair_solution.ratio;
         out["hard_faces"] = s.infeasible ? py::list() : polygon_faces(c, s, solution, original, costs.rank);
         out["rank_measure"] = to_numpy(std::move(costs.rank_measure),
                                        {static_cast<py::ssize_t>(costs.rank_measure.size())});
@@ -162,10 +194,14 @@ void bind_polygon(py::module_& m) {
       py::arg("xy"), py::arg("boundary"), py::arg("rank"), py::arg("k"), py::arg("objective"),
       py::arg("boundary_minima") = false, py::arg("progress") = py::none(),
       py::arg("is_canceled") = py::none(),
+      py::arg("z") = py::array_t<double>(std::vector<py::ssize_t>{0}),
       "Optimal order-k triangulation of a polygon: xy holds its vertices and the points inside, "
       "boundary its edges (directed, polygon on the left: outer ring counter-clockwise, holes "
       "clockwise). objective: 0 fewest local minima, 1 least length, 2-4 bottleneck (largest "
       "smallest angle, smallest largest area, shortest longest edge; dp_value and the faces' "
       "'costs' are exact ranks, 'rank_measure' their values). Faces the integer program must "
-      "solve are in 'hard_faces'; 'infeasible' is true when no order-k triangulation exists.");
+      "solve are in 'hard_faces'; 'infeasible' is true when no order-k triangulation exists. "
+      "5 (most convex edges: dp_value = non-convex interior edges) and 6 (smallest largest "
+      "area ratio of adjacent triangles: 'pair_ratio') need z and a polygon without points "
+      "inside or holes (Theorem 4).");
 }

@@ -16,6 +16,10 @@ from ..io import qgis_io
 
 POLYGON = "POLYGON"
 
+POLYGON_OBJECTIVE_OPTIONS = OBJECTIVE_OPTIONS + (
+    "Most convex edges (polygons without points inside)",
+    "Smallest largest area ratio of adjacent triangles (polygons without points inside)")
+
 EXTRA_OUTPUTS = (
     ("POLYGONS_TRIANGULATED", "Polygons triangulated", QgsProcessingOutputNumber),
     ("POLYGONS_WITHOUT_TRIANGULATION", "Polygons with no order-K triangulation (skipped)",
@@ -45,8 +49,10 @@ the others are dropped (DROPPED_POINTS counts them).<br>
 the nearest INPUT point (inside or outside the polygon); without INPUT, z = 0 (fine for the
 length objective).<br>
 <b>K</b> (default 2), <b>OBJECTIVE</b> (0 = fewest local minima, 1 = least total edge length,
-2 = largest smallest angle, 3 = smallest largest triangle area, 4 = shortest longest edge) and
-<b>TIME_LIMIT</b> as in optimaltin:orderktin. <b>HULL_MINIMA</b>: count the polygon's boundary
+2 = largest smallest angle, 3 = smallest largest triangle area, 4 = shortest longest edge; for
+polygons without points inside or holes also the functions of adjacent triangle pairs: 5 = most
+convex edges (the surface a convex function across the edge), 6 = smallest largest ratio of the
+areas of two adjacent triangles) and <b>TIME_LIMIT</b> as in optimaltin:orderktin. <b>HULL_MINIMA</b>: count the polygon's boundary
 vertices (outer ring and holes) as local minima too.</p>
 <p><b>Order</b>: the number of the polygon's points (its vertices and the points inside) strictly
 inside a triangle's circumcircle, also points the boundary hides; boundary edges themselves have
@@ -84,7 +90,7 @@ class PolygonTinAlgorithm(TinAlgorithmBase):
             K, "Order K (points allowed inside a triangle's circumcircle)",
             QgsProcessingParameterNumber.Integer, defaultValue=2, minValue=0))
         self.addParameter(QgsProcessingParameterEnum(
-            OBJECTIVE, "Objective", options=list(OBJECTIVE_OPTIONS), defaultValue=0))
+            OBJECTIVE, "Objective", options=list(POLYGON_OBJECTIVE_OPTIONS), defaultValue=0))
         self.addParameter(QgsProcessingParameterBoolean(
             HULL_MINIMA, "Count boundary vertices as local minima", defaultValue=False))
         self.addParameter(QgsProcessingParameterNumber(
@@ -140,10 +146,11 @@ class PolygonTinAlgorithm(TinAlgorithmBase):
         points = None
         if parameters.get(INPUT) not in (None, ""):
             points, _ = self.readPoints(parameters, context, steps, z_required=True)
-        if points is None and objective == core.OBJECTIVE_MINIMA and not any(
+        if points is None and objective in (core.OBJECTIVE_MINIMA, 5) and not any(
                 z is not None for _, parts in features for _, z in parts):
             raise QgsProcessingException(
-                "fewest local minima needs elevations: give INPUT points or a PolygonZ layer")
+                f"{POLYGON_OBJECTIVE_OPTIONS[objective].lower()} needs elevations: give INPUT "
+                "points or a PolygonZ layer")
 
         steps.setCurrentStep(1)
         tins, polygon_ids, skipped, smallest, dropped = [], [], 0, -1, 0

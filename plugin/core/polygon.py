@@ -12,6 +12,7 @@ that set strictly inside its circumcircle, also vertices the boundary hides; bou
 no order condition. So a polygon may have no order-k triangulation: ``smallest_order`` finds the
 least k that has one.
 """
+import math
 import time
 from dataclasses import dataclass, field
 from fractions import Fraction
@@ -21,13 +22,21 @@ import numpy as np
 from . import _native
 from .errors import CanceledError, InputError
 from .face_ilp import INFEASIBLE, solve_face
-from .order_k import (OBJECTIVE_LENGTH, OBJECTIVE_MINIMA, check_objective, check_optimized_value,
-                      measure, vertex_rank)
+from .order_k import (OBJECTIVE_LENGTH, OBJECTIVE_MINIMA, OBJECTIVES, check_objective,
+                      check_optimized_value, measure, vertex_rank)
 from .points import PointSet
 from .tin import Tin, _call_native
 
 #: Faces larger than this are not given to the integer program (see order_k).
 MAX_INTEGER_PROGRAM_TRIANGLES = 250_000
+
+#: Functions of edge-adjacent triangle pairs (Theorem 4), for polygons without points inside or
+#: holes: the most convex interior edges (the surface a convex function across the edge: the
+#: far vertex strictly above the plane of the other triangle), the smallest largest ratio of the
+#: areas of two adjacent triangles.
+OBJECTIVE_CONVEX_EDGES, OBJECTIVE_AREA_RATIO = 5, 6
+POLYGON_OBJECTIVES = OBJECTIVES + ("most convex edges",
+                                   "smallest largest area ratio of adjacent triangles")
 
 
 class NoTriangulationError(InputError):
@@ -49,6 +58,7 @@ class Polygon:
     z: np.ndarray  #: float64 (n,)
     boundary: np.ndarray  #: int32 (b, 2)
     num_boundary: int  #: the first num_boundary points are ring vertices
+    num_rings: int = 1  #: outer ring + holes
     dropped: int = 0  #: points given that were not strictly inside (or sat on a vertex)
 
     @property
@@ -176,7 +186,7 @@ def prepare_polygon(outer, holes=(), inner=(), inner_z=None, vertex_z=None):
     return Polygon(np.ascontiguousarray(np.concatenate([vertices, kept])),
                    np.ascontiguousarray(np.concatenate([vz, kept_z])),
                    np.ascontiguousarray(np.concatenate(boundary), dtype=np.int32),
-                   len(vertices), dropped=int((~keep).sum()))
+                   len(vertices), num_rings=len(oriented), dropped=int((~keep).sum()))
 
 
 def polygon_tin(polygon, k=2, objective=OBJECTIVE_MINIMA, boundary_minima=False,
@@ -197,7 +207,12 @@ def polygon_tin(polygon, k=2, objective=OBJECTIVE_MINIMA, boundary_minima=False,
     k = int(k)
     if k < 0:
         raise InputError(f"K must be a non-negative integer, got {k}")
-    check_objective(objective)
+    pairs = objective in (OBJECTIVE_CONVEX_EDGES, OBJECTIVE_AREA_RATIO)
+    if not pairs:
+        check_objective(objective)
+    elif polygon.num_rings > 1 or len(polygon.z) > polygon.num_boundary:
+        raise InputError(f"OBJECTIVE {objective} ({POLYGON_OBJECTIVES[objective]}) needs a polygon "
+                         "without points inside or holes (Theorem 4 of the paper covers only those)")
     if not time_limit or time_limit <= 0:
         raise InputError(f"TIME_LIMIT must be positive, got {time_limit}")
     rank = vertex_rank(polygon.z)
@@ -208,7 +223,7 @@ def polygon_tin(polygon, k=2, objective=OBJECTIVE_MINIMA, boundary_minima=False,
 
     result = _call_native(
         lambda xy, p, c: _native.polygon_orderk(xy, polygon.boundary, rank, k, objective,
-                                                bool(boundary_minima), p, c),
+                                                bool(boundary_minima), p, c, polygon.z),
         polygon.xy, progress=native_progress, is_canceled=is_canceled)
     _check_canceled(is_canceled)
     report = PolygonReport(k=k, objective=objective)
@@ -254,8 +269,11 @@ def polygon_tin(polygon, k=2, objective=OBJECTIVE_MINIMA, boundary_minima=False,
     tin = Tin(points, np.concatenate(pieces), optimal=report.optimal, progress=progress,
               is_canceled=is_canceled)
     tin.on_hull = polygon.on_boundary
-    report.value = measure(tin, objective, boundary_minima)
-    check_optimized_value(report.value, result, face_values, objective)
+    if pairs:
+        report.value = _pair_value(tin, objective, result)
+    else:
+        report.value = measure(tin, objective, boundary_minima)
+        check_optimized_value(report.value, result, face_values, objective)
     tin.report = report
     report.seconds = time.monotonic() - start
     return tin
@@ -330,3 +348,40 @@ def merge_tins(tins):
     merged.polygon_of_triangle = np.repeat(np.arange(len(tins)), [len(t.triangles) for t in tins])
     merged.polygon_of_vertex = np.repeat(np.arange(len(tins)), [len(t.z) for t in tins])
     return merged
+
+
+def _pair_value(tin, objective, result):
+    """The pair objective of the result, recomputed from its triangles (exactly for the convex
+    edges) and checked against the dynamic program's value."""
+    t = tin.triangles.astype(np.int64)
+    sides = {}
+    for row, (a, b, c) in enumerate(t.tolist()):
+        for x, y, w in ((a, b, c), (b, c, a), (c, a, b)):
+            sides[(x, y)] = (row, w)
+    interior = [(x, y, w, sides[(y, x)][1]) for (x, y), (_, w) in sides.items()
+                if (y, x) in sides and x < y]
+    if objective == OBJECTIVE_CONVEX_EDGES:
+        convex = sum(_above(tin.xy, tin.z, x, y, w, a) for x, y, w, a in interior)
+        if len(interior) - convex != result["dp_value"]:
+            raise RuntimeError("internal error: the convex edges of the result differ from the "
+                               "dynamic program's count")
+        return float(convex)
+    area = tin.attributes["area"]
+    ratios = [max(area[sides[(x, y)][0]], area[sides[(y, x)][0]]) /
+              min(area[sides[(x, y)][0]], area[sides[(y, x)][0]]) for x, y, _, _ in interior]
+    value = max(ratios, default=1.0)
+    if not math.isclose(value, result["pair_ratio"], rel_tol=1e-9):
+        raise RuntimeError(f"internal error: the largest area ratio {value} differs from the "
+                           f"dynamic program's {result['pair_ratio']}")
+    return value
+
+
+def _above(xy, z, x, y, w, a):
+    """Is vertex a strictly above the plane through x, y, w (counter-clockwise)? Exact."""
+    px, py, pz = (Fraction(float(v)) for v in (xy[x, 0], xy[x, 1], z[x]))
+    u = [Fraction(float(xy[i, 0])) - px for i in (y, w, a)]
+    v = [Fraction(float(xy[i, 1])) - py for i in (y, w, a)]
+    h = [Fraction(float(z[i])) - pz for i in (y, w, a)]
+    det = (u[0] * (v[1] * h[2] - h[1] * v[2]) - v[0] * (u[1] * h[2] - h[1] * u[2])
+           + h[0] * (u[1] * v[2] - v[1] * u[2]))
+    return det > 0

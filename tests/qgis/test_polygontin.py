@@ -130,7 +130,7 @@ def test_polygontin_rejects_an_invalid_polygon_naming_the_feature():
 
 
 def test_polygontin_minima_needs_elevations():
-    with pytest.raises(QgsProcessingException, match="needs elevations"):
+    with pytest.raises(QgsProcessingException, match="fewest local minima needs elevations"):
         run("polygontin", {"POLYGON": polygon_layer([wkt(SQUARE)]), "K": 1, "OBJECTIVE": 0,
                            "OUTPUT": "TEMPORARY_OUTPUT"})
 
@@ -181,3 +181,20 @@ def test_bottleneck_objective_runs_and_reports(algorithm):
     else:
         expected = core.polygon_tin(core.prepare_polygon(SQUARE, [], xy, z), k=3, objective=3).report.value
     assert area.max() == pytest.approx(expected, rel=1e-12)
+
+
+def test_polygontin_pair_objective_on_a_polygon_z():
+    # A PolygonZ without points inside: most convex edges (objective 5) and the area ratio (6).
+    from optimal_tin import core
+    rng = np.random.default_rng(8)
+    angles = np.sort(rng.random(12)) * 2 * np.pi
+    ring = [(float(50 + 30 * np.cos(a)), float(50 + 30 * np.sin(a)), float(rng.random() * 10))
+            for a in angles]
+    text = "Polygon Z ((" + ", ".join(f"{x!r} {y!r} {h!r}" for x, y, h in ring + ring[:1]) + "))"
+    for objective in (5, 6):
+        r = run("polygontin", {"POLYGON": polygon_layer([text], z=True), "K": 3,
+                               "OBJECTIVE": objective, "OUTPUT": "TEMPORARY_OUTPUT"})
+        polygon = core.prepare_polygon([p[:2] for p in ring], vertex_z=[p[2] for p in ring])
+        tin = core.polygon_tin(polygon, k=3, objective=objective)
+        assert r["NUM_TRIANGLES"] == 10 and r["OPTIMAL"] is True
+        assert r["TOTAL_LENGTH"] == pytest.approx(float(np.sum(tin.edge_lengths)), rel=1e-12)
