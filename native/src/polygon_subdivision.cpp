@@ -102,6 +102,7 @@ OrderKSubdivision polygon_subdivision(const Point* p, std::size_t n, const Order
   left_lists(c, s);
   for (std::int32_t d : boundary_ids)
     if (!s.edge_alive[d / 2]) s.infeasible = true;  // no admissible triangle can use it
+  if (s.infeasible) return s;  // (the walks below need the whole boundary)
 
   // Fixed edges: alive edges no alive edge crosses.
   std::vector<std::int32_t> alive;
