@@ -351,8 +351,8 @@ class Enumerator {
       for (const std::int32_t* q = adj_.begin(v); q != adj_.end(v); ++q) {
         if (*q == a || *q == b) continue;
         const Point& pp = p_[*q];
+        if (orient(pa, pb, pp) == 0) continue;  // exact: the disk needs a real circle
         double det = (pb.x - pa.x) * (pp.y - pa.y) - (pb.y - pa.y) * (pp.x - pa.x);
-        if (det == 0) continue;
         double t = std::fabs(((pp.x - pa.x) * (pp.x - pb.x) + (pp.y - pa.y) * (pp.y - pb.y)) / det);
         if (t < best_t) best_t = t, best = *q;
       }
