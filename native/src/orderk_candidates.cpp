@@ -354,7 +354,7 @@ class Enumerator {
         if (orient(pa, pb, pp) == 0) continue;  // exact: the disk needs a real circle
         double det = (pb.x - pa.x) * (pp.y - pa.y) - (pb.y - pa.y) * (pp.x - pa.x);
         double t = std::fabs(((pp.x - pa.x) * (pp.x - pb.x) + (pp.y - pa.y) * (pp.y - pb.y)) / det);
-        if (t < best_t) best_t = t, best = *q;
+        if (best < 0 || t < best_t) best_t = t, best = *q;
       }
     if (best < 0) throw std::invalid_argument("polygon boundary: collinear points only");
     return best;
