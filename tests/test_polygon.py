@@ -243,3 +243,16 @@ def test_pair_objectives_refuse_points_inside():
     polygon = core.prepare_polygon([[0, 0], [4, 0], [4, 4], [0, 4]], inner=[[1, 2]], inner_z=[1])
     with pytest.raises(InputError, match="without points inside"):
         core.polygon_tin(polygon, k=2, objective=5)
+
+
+def test_a_boundary_edge_without_triangles_is_no_triangulation():
+    # The inner edge of an L with a point just below it: every triangle on that edge has a huge
+    # circle reaching into the other arm, so at K = 0 the edge has no triangle (the subdivision
+    # stops early; reading its arrays then crashed the binding).
+    outer = [(0, 0), (60, 0), (60, 25), (25, 25), (25, 60), (0, 60)]
+    inner = [(42.953902485981565, 24.58810548383609), (16.615440803585795, 45.50418381358572),
+             (8.442454973181572, 53.28509033573784)]
+    polygon = core.prepare_polygon(outer, [], inner, [1.0, 2.0, 3.0])
+    with pytest.raises(core.NoTriangulationError) as info:
+        core.polygon_tin(polygon, k=0)
+    assert info.value.smallest_k == po.smallest_order(outer, [], np.array(inner))

@@ -102,6 +102,7 @@ OrderKSubdivision polygon_subdivision(const Point* p, std::size_t n, const Order
   left_lists(c, s);
   for (std::int32_t d : boundary_ids)
     if (!s.edge_alive[d / 2]) s.infeasible = true;  // no admissible triangle can use it
+  s.edge_fixed.assign(ne, 0);
   if (s.infeasible) return s;  // (the walks below need the whole boundary)
 
   // Fixed edges: alive edges no alive edge crosses.
@@ -109,7 +110,6 @@ OrderKSubdivision polygon_subdivision(const Point* p, std::size_t n, const Order
   for (std::size_t e = 0; e < ne; ++e)
     if (s.edge_alive[e]) alive.push_back(c.edges[2 * e]), alive.push_back(c.edges[2 * e + 1]);
   SegmentIndex index(p, alive);
-  s.edge_fixed.assign(ne, 0);
   for (std::size_t e = 0; e < ne; ++e) {
     if (s.edge_alive[e]) s.edge_fixed[e] = !index.crosses(c.edges[2 * e], c.edges[2 * e + 1]);
     if (e % 4096 == 0) progress.tick(0.5 * static_cast<double>(e) / static_cast<double>(ne));

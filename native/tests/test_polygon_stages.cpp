@@ -81,7 +81,12 @@ TEST(PolygonSubdivision, EdgeNextToAnArmIsInfeasibleAtKZero) {
   optimaltin::Progress progress;
   auto dt = optimaltin::delaunay(p.data(), p.size(), progress);
   auto c0 = optimaltin::polygon_order_k_candidates(p.data(), p.size(), dt, boundary, 0, progress, 1);
-  EXPECT_TRUE(optimaltin::polygon_subdivision(p.data(), p.size(), c0, boundary, progress).infeasible);
+  auto s0 = optimaltin::polygon_subdivision(p.data(), p.size(), c0, boundary, progress);
+  EXPECT_TRUE(s0.infeasible);
+  // Every per-edge array is complete even when the subdivision stops early (the binding reads
+  // them: a short edge_fixed crashed it).
+  EXPECT_EQ(s0.edge_fixed.size(), c0.num_edges());
+  EXPECT_EQ(s0.edge_alive.size(), c0.num_edges());
   auto c5 = optimaltin::polygon_order_k_candidates(p.data(), p.size(), dt, boundary, 5, progress, 1);
   EXPECT_FALSE(optimaltin::polygon_subdivision(p.data(), p.size(), c5, boundary, progress).infeasible);
 }
