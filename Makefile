@@ -15,7 +15,7 @@ APT_PACKAGES := qgis python3-qgis qgis-providers python3-gdal gdal-bin python3-s
 	python3-hypothesis cmake g++ make xvfb sqlite3 libsqlite3-dev libgtest-dev libgmp-dev \
 	libmpfr-dev
 
-.PHONY: all deps build stage install demo test test-native test-python bench bench-delaunay bench-io bench-orderk bench-mwt bench-stabbing clean
+.PHONY: all deps build stage install demo test test-native test-python bench bench-delaunay bench-io bench-orderk bench-polygon bench-mwt bench-stabbing clean
 
 all: build
 
@@ -79,7 +79,7 @@ test-native:
 test-python:
 	$(PYTHON) -m pytest -q tests
 
-bench: bench-delaunay bench-io bench-orderk bench-mwt bench-stabbing
+bench: bench-delaunay bench-io bench-orderk bench-polygon bench-mwt bench-stabbing
 
 bench-delaunay: deps build
 	$(PYTHON) tests/benchmarks/bench_delaunay.py
@@ -89,6 +89,9 @@ bench-io: deps build
 
 bench-orderk: deps build
 	$(PYTHON) tests/benchmarks/bench_orderk.py
+
+bench-polygon: deps build
+	$(PYTHON) tests/benchmarks/bench_polygon.py
 
 bench-mwt: deps build
 	$(PYTHON) tests/benchmarks/bench_mwt.py

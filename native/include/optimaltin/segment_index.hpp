@@ -30,12 +30,18 @@ class SegmentIndex {
       lo_x_ = std::min(lo_x_, points[v].x), hi_x_ = std::max(hi_x_, points[v].x);
       lo_y_ = std::min(lo_y_, points[v].y), hi_y_ = std::max(hi_y_, points[v].y);
     }
-    // About one edge per cell on a boundary of evenly spaced vertices.
+    // Cells a few segments long: a boundary is a curve, so cells of the area per segment would
+    // each hold a long piece of it (sqrt(m) segments); at most 2048 cells a side.
     double w = std::max(hi_x_ - lo_x_, 1e-300), h = std::max(hi_y_ - lo_y_, 1e-300);
-    double cell = std::sqrt(w * h / static_cast<double>(m));
-    cell = std::max({cell, w / 4096.0, h / 4096.0});
-    nx_ = std::max(1, std::min(4096, static_cast<int>(w / cell) + 1));
-    ny_ = std::max(1, std::min(4096, static_cast<int>(h / cell) + 1));
+    double length = 0;
+    for (std::size_t e = 0; e < m; ++e) {
+      const Point &a = points[edges[2 * e]], &b = points[edges[2 * e + 1]];
+      length += std::fabs(b.x - a.x) + std::fabs(b.y - a.y);
+    }
+    double cell = std::max(std::sqrt(w * h / static_cast<double>(m)) / 4, 2 * length / static_cast<double>(m));
+    cell = std::max({cell, w / 2048.0, h / 2048.0});
+    nx_ = std::max(1, std::min(2048, static_cast<int>(w / cell) + 1));
+    ny_ = std::max(1, std::min(2048, static_cast<int>(h / cell) + 1));
     sx_ = nx_ / w, sy_ = ny_ / h;
     std::vector<std::int32_t> count(static_cast<std::size_t>(nx_) * ny_ + 1, 0);
     auto each_cell = [&](std::size_t e, auto&& f) {
@@ -51,6 +57,12 @@ class SegmentIndex {
     for (std::size_t e = 0; e < m; ++e)
       each_cell(e, [&](std::size_t c) { items_[count[c]++] = static_cast<std::int32_t>(e); });
     seen_.assign(m, 0);
+    box_.resize(4 * m);
+    for (std::size_t e = 0; e < m; ++e) {
+      const Point &a = points[edges[2 * e]], &b = points[edges[2 * e + 1]];
+      box_[4 * e] = std::min(a.x, b.x), box_[4 * e + 1] = std::max(a.x, b.x);
+      box_[4 * e + 2] = std::min(a.y, b.y), box_[4 * e + 3] = std::max(a.y, b.y);
+    }
   }
 
   // Does segment u-v cross a segment of the set in the interior of both (segments sharing an
@@ -64,6 +76,8 @@ class SegmentIndex {
     if (++stamp_ == 0) std::fill(seen_.begin(), seen_.end(), 0), stamp_ = 1;
     int x0, x1, y0, y1;
     span(a, b, x0, x1, y0, y1);
+    double lx = std::min(a.x, b.x), hx = std::max(a.x, b.x), ly = std::min(a.y, b.y),
+           hy = std::max(a.y, b.y);
     for (int y = y0; y <= y1; ++y)
       for (int x = x0; x <= x1; ++x) {
         std::size_t c = static_cast<std::size_t>(y) * nx_ + x;
@@ -71,6 +85,10 @@ class SegmentIndex {
           std::int32_t e = items_[i];
           if (seen_[e] == stamp_) continue;
           seen_[e] = stamp_;
+          // Disjoint bounding boxes cannot cross (a cheap test first: a dense boundary puts many
+          // segments in a cell).
+          const double* box = &box_[4 * e];
+          if (box[1] < lx || box[0] > hx || box[3] < ly || box[2] > hy) continue;
           std::int32_t p = edges_[2 * e], q = edges_[2 * e + 1];
           if (p == u || p == v || q == u || q == v) continue;
           if (orient(a, b, p_[p]) * orient(a, b, p_[q]) < 0 &&
@@ -82,8 +100,9 @@ class SegmentIndex {
   }
 
  private:
-  // Grid cells covered by the bounding box of a-b, clamped to the grid (generous by one cell
-  // against rounding in the cell computation).
+  // Grid cells covered by the bounding box of a-b, clamped to the grid. The cell of a coordinate
+  // is monotone in it (rounded subtraction and product are), so two segments that meet have
+  // bounding-box cell ranges that share a cell: no margin is needed.
   void span(const Point& a, const Point& b, int& x0, int& x1, int& y0, int& y1) const {
     auto cx = [&](double x) {
       return std::clamp(static_cast<int>(std::floor((x - lo_x_) * sx_)), 0, nx_ - 1);
@@ -91,8 +110,8 @@ class SegmentIndex {
     auto cy = [&](double y) {
       return std::clamp(static_cast<int>(std::floor((y - lo_y_) * sy_)), 0, ny_ - 1);
     };
-    x0 = std::max(0, cx(std::min(a.x, b.x)) - 1), x1 = std::min(nx_ - 1, cx(std::max(a.x, b.x)) + 1);
-    y0 = std::max(0, cy(std::min(a.y, b.y)) - 1), y1 = std::min(ny_ - 1, cy(std::max(a.y, b.y)) + 1);
+    x0 = cx(std::min(a.x, b.x)), x1 = cx(std::max(a.x, b.x));
+    y0 = cy(std::min(a.y, b.y)), y1 = cy(std::max(a.y, b.y));
   }
 
   const Point* p_;
@@ -100,6 +119,7 @@ class SegmentIndex {
   double lo_x_ = 0, hi_x_ = 0, lo_y_ = 0, hi_y_ = 0, sx_ = 1, sy_ = 1;
   int nx_ = 1, ny_ = 1;
   std::vector<std::int32_t> start_, items_;
+  std::vector<double> box_;  // per segment: min x, max x, min y, max y
   std::vector<std::uint32_t> seen_;
   std::uint32_t stamp_ = 0;
 };
