@@ -161,7 +161,7 @@ class PolygonTinAlgorithm(TinAlgorithmBase):
             for fid, parts in features:
                 for rings, ring_z in parts:
                     check_canceled(steps)
-                    part_feedback = _Fraction(steps, done, total)
+                    part_feedback = _PartFeedback(steps, done, total)
                     done += 1
                     vertex_z = np.concatenate(ring_z) if ring_z is not None else None
                     if vertex_z is not None and not np.isfinite(vertex_z).all():
@@ -254,7 +254,7 @@ def _inside_mask(xy, polygon):
     return mask
 
 
-class _Fraction:
+class _PartFeedback:
     """Feedback-like progress for part ``index`` of ``total`` (the façade's callbacks)."""
 
     def __init__(self, feedback, index, total):
