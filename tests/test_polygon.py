@@ -256,3 +256,18 @@ def test_a_boundary_edge_without_triangles_is_no_triangulation():
     with pytest.raises(core.NoTriangulationError) as info:
         core.polygon_tin(polygon, k=0)
     assert info.value.smallest_k == po.smallest_order(outer, [], np.array(inner))
+
+
+def test_area_ratio_with_equal_areas_matches_enumeration():
+    # Lattice polygons: many adjacent triangles have equal areas, so ratios tie at 1 and the
+    # larger area of a pair must be decided exactly (not by the order of the doubles).
+    for outer in ([(0, 0), (2, 0), (3, 1), (3, 3), (2, 4), (0, 4), (-1, 3), (-1, 1)],
+                  [(0, 0), (1, 0), (2, 0), (3, 1), (2, 2), (1, 2), (0, 2), (-1, 1)]):
+        xy, _, _ = po.polygon_points(outer)
+        z = np.arange(len(xy), dtype=float)
+        polygon = core.prepare_polygon(outer, vertex_z=z)
+        for k in (0, 2, 5):
+            all_t = list(po.enumerate_polygon_triangulations(outer, [], [], k))
+            least = min(_exact_pair_measures(xy, z, t)[1] for t in all_t)
+            tin = core.polygon_tin(polygon, k=k, objective=6)
+            assert _exact_pair_measures(polygon.xy, polygon.z, tin.triangles)[1] == least

@@ -52,6 +52,8 @@ class Areas {
   std::vector<double> value_, error_;
 };
 
+int compare_exact(Areas& areas, std::int32_t a1, std::int32_t b1, std::int32_t a2, std::int32_t b2);
+
 // Is r1 = max(A1, B1) / min(A1, B1) smaller than r2 (same for pair 2)? Exact.
 int compare_ratio(Areas& areas, std::int32_t a1, std::int32_t b1, std::int32_t a2, std::int32_t b2) {
   auto hi_lo = [&](std::int32_t a, std::int32_t b) {
@@ -59,6 +61,11 @@ int compare_ratio(Areas& areas, std::int32_t a1, std::int32_t b1, std::int32_t a
   };
   auto [h1, l1] = hi_lo(a1, b1);
   auto [h2, l2] = hi_lo(a2, b2);
+  // The filter needs the larger area of each pair known for sure: a pair whose two areas are
+  // within their error bounds of each other goes to the exact comparison.
+  bool separated = areas.value(h1) - areas.value(l1) > areas.error(h1) + areas.error(l1) &&
+                   areas.value(h2) - areas.value(l2) > areas.error(h2) + areas.error(l2);
+  if (!separated) return compare_exact(areas, a1, b1, a2, b2);
   // Interval filter on h1 * l2 vs h2 * l1 (all positive).
   double x = areas.value(h1) * areas.value(l2), y = areas.value(h2) * areas.value(l1);
   double ex = areas.error(h1) * areas.value(l2) + areas.error(l2) * areas.value(h1) +
@@ -67,7 +74,11 @@ int compare_ratio(Areas& areas, std::int32_t a1, std::int32_t b1, std::int32_t a
               areas.error(h2) * areas.error(l1) + 4e-16 * y;
   if (x + ex < y - ey) return -1;
   if (y + ey < x - ex) return 1;
-  // Exact: max/min in exact terms (the double order of h and l may be wrong within its error).
+  return compare_exact(areas, a1, b1, a2, b2);
+}
+
+// The same comparison in exact rationals.
+int compare_exact(Areas& areas, std::int32_t a1, std::int32_t b1, std::int32_t a2, std::int32_t b2) {
   const mpq_class &A1 = areas.exact(a1), &B1 = areas.exact(b1), &A2 = areas.exact(a2),
                   &B2 = areas.exact(b2);
   mpq_class H1 = A1 >= B1 ? A1 : B1, L1 = A1 >= B1 ? B1 : A1;
