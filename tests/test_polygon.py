@@ -239,6 +239,38 @@ def test_pair_objectives_match_enumeration():
     assert checked > 30
 
 
+def _max_degree(triangles, n):
+    edges = {tuple(sorted(e)) for a, b, c in np.asarray(triangles).tolist()
+             for e in ((a, b), (b, c), (c, a))}
+    return int(np.bincount(np.array(sorted(edges)).reshape(-1), minlength=n).max())
+
+
+def test_max_degree_matches_enumeration():
+    # Theorem 2 on polygons without points inside: the least largest vertex degree over all
+    # order-k triangulations (combs and spiky polygons force fans, so D varies widely).
+    rng = np.random.default_rng(23)
+    checked, degrees = 0, set()
+    for trial in range(30):
+        m = 5 + trial % 8
+        outer = (po.comb_polygon(rng, 2 + trial % 2) if trial % 5 == 4 else
+                 po.random_simple_polygon(rng, m) if trial % 3 else po.convex_polygon(rng, m))
+        polygon = core.prepare_polygon(outer)
+        n = len(polygon.z)
+        for k in (0, 1, 2, 5, 9):
+            all_t = list(po.enumerate_polygon_triangulations(outer, [], [], k))
+            if not all_t:
+                with pytest.raises(core.NoTriangulationError):
+                    core.polygon_tin(polygon, k=k, objective=7, smallest=False)
+                continue
+            best = min(_max_degree(t, n) for t in all_t)
+            tin = core.polygon_tin(polygon, k=k, objective=7)
+            assert _max_degree(tin.triangles, n) == tin.report.value == best, (trial, k)
+            po.check_polygon_triangulation(polygon.xy, polygon.boundary, tin.triangles, k)
+            degrees.add(best)
+            checked += 1
+    assert checked > 100 and len(degrees) >= 4
+
+
 def test_pair_objectives_refuse_points_inside():
     polygon = core.prepare_polygon([[0, 0], [4, 0], [4, 4], [0, 4]], inner=[[1, 2]], inner_z=[1])
     with pytest.raises(InputError, match="without points inside"):

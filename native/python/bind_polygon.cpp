@@ -11,6 +11,7 @@
 #include "optimaltin/edge_map.hpp"
 #include "optimaltin/orderk.hpp"
 #include "optimaltin/pair_objectives.hpp"
+#include "optimaltin/vertex_degree.hpp"
 
 namespace {
 
@@ -64,6 +65,23 @@ py::list polygon_faces(const optimaltin::OrderKCandidates& c, const optimaltin::
   return out;
 }
 
+// The reverses of the boundary edges (exterior on their left), and a boundary edge as the root
+// of the polygon dynamic programs.
+std::vector<std::uint8_t> boundary_sides(const optimaltin::OrderKCandidates& c, std::size_t n,
+                                         const std::vector<std::int32_t>& ring, std::int32_t* root) {
+  optimaltin::EdgeMap ids(n);
+  for (std::size_t e = 0; e < c.num_edges(); ++e)
+    ids.insert(c.edges[2 * e], c.edges[2 * e + 1], static_cast<std::int32_t>(e));
+  std::vector<std::uint8_t> outside(2 * c.num_edges(), 0);
+  *root = -1;
+  for (std::size_t i = 0; i < ring.size(); i += 2) {
+    std::int32_t a = ring[i], b = ring[i + 1], d = 2 * ids.find(a, b) + (a < b ? 0 : 1);
+    outside[d ^ 1] = 1;
+    if (*root < 0) *root = d;
+  }
+  return outside;
+}
+
 }  // namespace
 
 void bind_polygon(py::module_& m) {
@@ -73,12 +91,12 @@ void bind_polygon(py::module_& m) {
          bool boundary_minima, py::object progress, py::object is_canceled,
          py::array_t<double, py::array::c_style | py::array::forcecast> z) {
         if (k < 0) throw py::value_error("k must be >= 0");
-        // 5 most convex edges, 6 smallest largest area ratio of adjacent triangles (Theorem 4):
-        // a polygon without points inside or holes.
-        bool pairs = objective == 5 || objective == 6;
-        ObjectiveChoice choice = objective_choice(pairs ? 1 : objective);
-        if (pairs && (static_cast<py::ssize_t>(xy.shape(0)) != boundary.shape(0)))
-          throw py::value_error("objectives 5 and 6 need a polygon without points inside or holes");
+        // 5 most convex edges, 6 smallest largest area ratio of adjacent triangles (Theorem 4),
+        // 7 smallest largest vertex degree (Theorem 2): a polygon without points inside or holes.
+        bool pairs = objective == 5 || objective == 6, degree = objective == 7;
+        ObjectiveChoice choice = objective_choice(pairs || degree ? 1 : objective);
+        if ((pairs || degree) && (static_cast<py::ssize_t>(xy.shape(0)) != boundary.shape(0)))
+          throw py::value_error("objectives 5-7 need a polygon without points inside or holes");
         if (pairs && (z.ndim() != 1 || z.shape(0) != xy.shape(0)))
           throw py::value_error("z must have one entry per point");
         const auto* input = as_points(xy, "xy");
@@ -129,26 +147,25 @@ void bind_polygon(py::module_& m) {
           monitor.set_stage(0.75, 1.0);
           if (choice.native == optimaltin::OrderKObjective::bottleneck)
             costs = triangle_costs(points.data(), c, choice.measure);
-          if (pairs && !s.infeasible) {
-            std::vector<double> sorted_z(n);
-            for (std::size_t i = 0; i < n; ++i) sorted_z[i] = z.data()[original[i]];
-            optimaltin::EdgeMap ids(n);
-            for (std::size_t e = 0; e < c.num_edges(); ++e)
-              ids.insert(c.edges[2 * e], c.edges[2 * e + 1], static_cast<std::int32_t>(e));
-            std::vector<std::uint8_t> outside(2 * c.num_edges(), 0);
+          if ((pairs || degree) && !s.infeasible) {
             std::int32_t root = -1;
-            for (std::size_t i = 0; i < ring.size(); i += 2) {
-              std::int32_t a = ring[i], b = ring[i + 1], d = 2 * ids.find(a, b) + (a < b ? 0 : 1);
-              outside[d ^ 1] = 1;
-              if (root < 0) root = d;
+            auto outside = boundary_sides(c, n, ring, &root);
+            if (degree) {
+              auto best = optimaltin::optimize_max_degree(c, s, outside, root, monitor);
+              solution.triangles = best.triangles;
+              solution.dp_value = best.value;
+              solution.infeasible = best.infeasible;
+            } else {
+              std::vector<double> sorted_z(n);
+              for (std::size_t i = 0; i < n; ++i) sorted_z[i] = z.data()[original[i]];
+              pair_solution = optimaltin::optimize_pairs(
+                  points.data(), sorted_z.data(), c, s, outside, root,
+                  objective == 5 ? optimaltin::PairObjective::convex_edges
+                                 : optimaltin::PairObjective::area_ratio, monitor);
+              solution.triangles = pair_solution.triangles;
+              solution.dp_value = static_cast<double>(pair_solution.value);
+              solution.infeasible = pair_solution.infeasible;
             }
-            pair_solution = optimaltin::optimize_pairs(
-                points.data(), sorted_z.data(), c, s, outside, root,
-                objective == 5 ? optimaltin::PairObjective::convex_edges
-                               : optimaltin::PairObjective::area_ratio, monitor);
-            solution.triangles = pair_solution.triangles;
-            solution.dp_value = static_cast<double>(pair_solution.value);
-            solution.infeasible = pair_solution.infeasible;
           } else if (!s.infeasible)
             solution = optimaltin::order_k_optimize(
                 points.data(), sorted_rank.data(), n, on_boundary.data(), c, s, choice.native,

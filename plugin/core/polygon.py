@@ -35,8 +35,11 @@ MAX_INTEGER_PROGRAM_TRIANGLES = 250_000
 #: far vertex strictly above the plane of the other triangle), the smallest largest ratio of the
 #: areas of two adjacent triangles.
 OBJECTIVE_CONVEX_EDGES, OBJECTIVE_AREA_RATIO = 5, 6
+#: The smallest largest vertex degree (Theorem 2), for the same polygons.
+OBJECTIVE_MAX_DEGREE = 7
 POLYGON_OBJECTIVES = OBJECTIVES + ("most convex edges",
-                                   "smallest largest area ratio of adjacent triangles")
+                                   "smallest largest area ratio of adjacent triangles",
+                                   "smallest largest vertex degree")
 
 
 class NoTriangulationError(InputError):
@@ -208,11 +211,13 @@ def polygon_tin(polygon, k=2, objective=OBJECTIVE_MINIMA, boundary_minima=False,
     if k < 0:
         raise InputError(f"K must be a non-negative integer, got {k}")
     pairs = objective in (OBJECTIVE_CONVEX_EDGES, OBJECTIVE_AREA_RATIO)
-    if not pairs:
+    degree = objective == OBJECTIVE_MAX_DEGREE
+    if not (pairs or degree):
         check_objective(objective)
     elif polygon.num_rings > 1 or len(polygon.z) > polygon.num_boundary:
         raise InputError(f"OBJECTIVE {objective} ({POLYGON_OBJECTIVES[objective]}) needs a polygon "
-                         "without points inside or holes (Theorem 4 of the paper covers only those)")
+                         "without points inside or holes (Theorems 2 and 4 of the paper cover "
+                         "only those)")
     if not time_limit or time_limit <= 0:
         raise InputError(f"TIME_LIMIT must be positive, got {time_limit}")
     rank = vertex_rank(polygon.z)
@@ -271,6 +276,11 @@ def polygon_tin(polygon, k=2, objective=OBJECTIVE_MINIMA, boundary_minima=False,
     tin.on_hull = polygon.on_boundary
     if pairs:
         report.value = _pair_value(tin, objective, result)
+    elif degree:
+        report.value = float(max_vertex_degree(tin))
+        if report.value != result["dp_value"]:
+            raise RuntimeError("internal error: the largest vertex degree of the result differs "
+                               "from the dynamic program's")
     else:
         report.value = measure(tin, objective, boundary_minima)
         check_optimized_value(report.value, result, face_values, objective)
@@ -374,6 +384,16 @@ def _pair_value(tin, objective, result):
         raise RuntimeError(f"internal error: the largest area ratio {value} differs from the "
                            f"dynamic program's {result['pair_ratio']}")
     return value
+
+
+def max_vertex_degree(tin):
+    """The largest number of edges at a vertex of the TIN."""
+    t = tin.triangles.astype(np.int64)
+    a, b = t.reshape(-1), t[:, [1, 2, 0]].reshape(-1)
+    n = len(tin.z)
+    edges = np.unique(np.minimum(a, b) * n + np.maximum(a, b))
+    degree = np.bincount(np.concatenate([edges // n, edges % n]), minlength=n)
+    return int(degree.max()) if len(degree) else 0
 
 
 def _above(xy, z, x, y, w, a):
