@@ -271,10 +271,73 @@ def test_max_degree_matches_enumeration():
     assert checked > 100 and len(degrees) >= 4
 
 
-def test_pair_objectives_refuse_points_inside():
-    polygon = core.prepare_polygon([[0, 0], [4, 0], [4, 4], [0, 4]], inner=[[1, 2]], inner_z=[1])
-    with pytest.raises(InputError, match="without points inside"):
-        core.polygon_tin(polygon, k=2, objective=5)
+def _height(xy):
+    """Heights as a function of position (so any vertex order gets the same ones), with ties."""
+    xy = np.asarray(xy, dtype=np.float64)
+    return np.floor(3 * xy[:, 0] + 2 * xy[:, 1] ** 2 + 5 * xy[:, 0] * xy[:, 1])
+
+
+def _coupled_measures(xy, z, triangles):
+    convex, ratio = _exact_pair_measures(xy, z, triangles)
+    return {5: -convex, 6: ratio, 7: _max_degree(triangles, len(xy))}  # smaller is better
+
+
+def test_coupled_objectives_with_points_inside_match_enumeration():
+    # Objectives 5-7 where the dynamic programs do not apply (points inside, holes): the integer
+    # program over the whole polygon against all order-k triangulations.
+    rng = np.random.default_rng(29)
+    checked = 0
+    for trial in range(16):
+        if trial % 4 == 3:
+            outer, holes = po.polygon_with_hole(rng)
+            inner = po.points_inside(rng, outer, holes, count=trial % 2)
+        else:
+            outer, holes = po.random_simple_polygon(rng, 5 + trial % 3), []
+            inner = po.points_inside(rng, outer, count=1 + trial % 3)
+        xy, _, _ = po.polygon_points(outer, holes, inner)
+        polygon = core.prepare_polygon(outer, holes, inner, _height(inner) if len(inner) else None,
+                                       vertex_z=_height(np.concatenate([outer, *holes])))
+        for k in (0, 1, 3):
+            all_t = list(po.enumerate_polygon_triangulations(outer, holes, inner, k))
+            for objective in (5, 6, 7):
+                if not all_t:
+                    with pytest.raises(core.NoTriangulationError):
+                        core.polygon_tin(polygon, k=k, objective=objective, smallest=False)
+                    continue
+                best = min(_coupled_measures(xy, _height(xy), t)[objective] for t in all_t)
+                tin = core.polygon_tin(polygon, k=k, objective=objective)
+                po.check_polygon_triangulation(polygon.xy, polygon.boundary, tin.triangles, k)
+                mine = _coupled_measures(polygon.xy, polygon.z, tin.triangles)[objective]
+                assert mine == best, (trial, k, objective)
+                assert tin.report.exact_fallback_faces == 1 and tin.report.optimal
+                assert tin.report.value == pytest.approx(float(abs(best)), rel=1e-12)
+                checked += 1
+    assert checked > 90
+
+
+def test_coupled_objectives_on_point_sets_match_enumeration():
+    # orderktin objectives 5-7: one integer program over all the order-k triangles, against
+    # every order-k triangulation of small point sets (random, with a cocircular square).
+    from orderk_oracle import enumerate_triangulations
+    rng = np.random.default_rng(31)
+    checked = 0
+    for trial in range(14):
+        xy = rng.random((7 + trial % 3, 2))
+        if trial % 4 == 0:
+            xy[:4] = [[0, 0], [1, 0], [1, 1], [0, 1]]
+        z = _height(xy)
+        for k in (0, 1, 2, 4):
+            all_t = [np.asarray(t) for t in enumerate_triangulations(xy, k)]
+            for objective in (5, 6, 7):
+                best = min(_coupled_measures(xy, z, t)[objective] for t in all_t)
+                tin = core.orderk(xy, z, k=k, objective=objective)
+                assert tin.report.optimal and tin.report.exact_fallback_faces == 1
+                assert oracle.brute_force_orders(xy, tin.triangles).max() <= k
+                mine = _coupled_measures(tin.xy, tin.z, tin.triangles)[objective]
+                assert mine == best, (trial, k, objective)
+                assert tin.report.value == pytest.approx(float(abs(best)), rel=1e-12)
+                checked += 1
+    assert checked == 14 * 4 * 3
 
 
 def test_a_boundary_edge_without_triangles_is_no_triangulation():

@@ -80,6 +80,16 @@ py::dict structure_dict(const Run& run, bool with_candidates) {
     out["candidate_triangles"] = to_numpy(to_original(run, c.triangles), {nc, 3});
     out["candidate_orders"] = to_numpy(std::vector<std::int32_t>(c.orders), {nc});
     out["candidate_alive"] = to_numpy(std::vector<std::uint8_t>(s.triangle_alive), {nc});
+    // Sides of the fixed edges (directed, their triangle on the left): hull edges once, the
+    // others both ways.
+    std::vector<std::int32_t> sides;
+    for (std::size_t h = 0; h < run.dt.triangles.size(); ++h)
+      if (s.edge_fixed[c.halfedge_edge[h]]) {
+        sides.push_back(run.dt.triangles[h]);
+        sides.push_back(run.dt.triangles[optimaltin::next_halfedge(static_cast<std::int32_t>(h))]);
+      }
+    auto ns = static_cast<py::ssize_t>(sides.size() / 2);
+    out["fixed_sides"] = to_numpy(to_original(run, std::move(sides)), {ns, 2});
   }
   out["region_components"] = to_numpy(std::move(components), {len});
   py::dict stats;
@@ -161,8 +171,9 @@ void bind_orderk(py::module_& m) {
       py::arg("xy"), py::arg("k"), py::arg("progress") = py::none(),
       py::arg("is_canceled") = py::none(),
       "Fixed edges and regions of the order-k triangulations: region sizes in Delaunay triangles, "
-      "the candidate triangles (their order, whether they survived the pruning), "
-      "components inside each region, and counts.");
+      "the candidate triangles (their order, whether they survived the pruning), the sides of "
+      "the fixed edges (directed, triangle side on the left), components inside each region, "
+      "and counts.");
 
   m.def(
       "orderk",

@@ -65,6 +65,45 @@ py::list polygon_faces(const optimaltin::OrderKCandidates& c, const optimaltin::
   return out;
 }
 
+// Every alive triangle and the sides of the fixed edges (directed, with an alive triangle on
+// the left), as one face: the whole polygon for the integer program of objectives 5-7.
+py::dict whole_domain(const optimaltin::OrderKCandidates& c, const optimaltin::OrderKSubdivision& s,
+                      const std::vector<std::int32_t>& original) {
+  std::vector<std::int32_t> tri, sides;
+  std::vector<std::uint8_t> side_taken(2 * c.num_edges(), 0);
+  for (std::size_t t = 0; t < c.num_triangles(); ++t) {
+    if (!s.triangle_alive[t]) continue;
+    for (int i = 0; i < 3; ++i) {
+      tri.push_back(original[c.triangles[3 * t + i]]);
+      std::int32_t d = c.triangle_edges[3 * t + i];
+      if (s.edge_fixed[d / 2] && !side_taken[d]) {
+        side_taken[d] = 1;
+        sides.push_back(original[c.triangles[3 * t + i]]);
+        sides.push_back(original[c.triangles[3 * t + (i + 1) % 3]]);
+      }
+    }
+  }
+  py::dict out;
+  auto nt = static_cast<py::ssize_t>(tri.size() / 3), ns = static_cast<py::ssize_t>(sides.size() / 2);
+  out["triangles"] = to_numpy(std::move(tri), {nt, 3});
+  out["fixed_sides"] = to_numpy(std::move(sides), {ns, 2});
+  return out;
+}
+
+// Do the boundary edges form one ring (no holes)? Following them from the first edge must
+// come back after all of them.
+bool single_ring(const std::int32_t* edges, py::ssize_t count, py::ssize_t n) {
+  std::vector<std::int32_t> next(static_cast<std::size_t>(n), -1);
+  for (py::ssize_t i = 0; i < count; ++i) next[edges[2 * i]] = edges[2 * i + 1];
+  py::ssize_t steps = 0;
+  std::int32_t v = edges[0];
+  do {
+    v = next[v];
+    ++steps;
+  } while (v >= 0 && v != edges[0] && steps <= count);
+  return v == edges[0] && steps == count;
+}
+
 // The reverses of the boundary edges (exterior on their left), and a boundary edge as the root
 // of the polygon dynamic programs.
 std::vector<std::uint8_t> boundary_sides(const optimaltin::OrderKCandidates& c, std::size_t n,
@@ -92,13 +131,11 @@ void bind_polygon(py::module_& m) {
          py::array_t<double, py::array::c_style | py::array::forcecast> z) {
         if (k < 0) throw py::value_error("k must be >= 0");
         // 5 most convex edges, 6 smallest largest area ratio of adjacent triangles (Theorem 4),
-        // 7 smallest largest vertex degree (Theorem 2): a polygon without points inside or holes.
-        bool pairs = objective == 5 || objective == 6, degree = objective == 7;
-        ObjectiveChoice choice = objective_choice(pairs || degree ? 1 : objective);
-        if ((pairs || degree) && (static_cast<py::ssize_t>(xy.shape(0)) != boundary.shape(0)))
-          throw py::value_error("objectives 5-7 need a polygon without points inside or holes");
-        if (pairs && (z.ndim() != 1 || z.shape(0) != xy.shape(0)))
-          throw py::value_error("z must have one entry per point");
+        // 7 smallest largest vertex degree (Theorem 2), by dynamic programming for a polygon
+        // without points inside or holes; otherwise only the stages run and 'domain' holds the
+        // alive triangles for the integer program.
+        bool special = objective >= 5 && objective <= 7;
+        ObjectiveChoice choice = objective_choice(special ? 1 : objective);
         const auto* input = as_points(xy, "xy");
         auto n = static_cast<std::size_t>(xy.shape(0));
         if (boundary.ndim() != 2 || boundary.shape(1) != 2 || boundary.shape(0) < 3)
@@ -108,6 +145,11 @@ void bind_polygon(py::module_& m) {
         for (py::ssize_t i = 0; i < 2 * boundary.shape(0); ++i)
           if (boundary.data()[i] < 0 || static_cast<std::size_t>(boundary.data()[i]) >= n)
             throw py::value_error("boundary vertex id out of range");
+        bool simple = static_cast<py::ssize_t>(n) == boundary.shape(0) &&
+                      single_ring(boundary.data(), boundary.shape(0), xy.shape(0));
+        bool pairs = special && simple && objective != 7, degree = simple && objective == 7;
+        if (pairs && (z.ndim() != 1 || z.shape(0) != xy.shape(0)))
+          throw py::value_error("z must have one entry per point");
         auto monitor = make_progress(progress, is_canceled);
         py::dict stats;
         std::vector<std::int32_t> original, sorted_rank(n);
@@ -166,7 +208,7 @@ void bind_polygon(py::module_& m) {
               solution.dp_value = static_cast<double>(pair_solution.value);
               solution.infeasible = pair_solution.infeasible;
             }
-          } else if (!s.infeasible)
+          } else if (!s.infeasible && !special)
             solution = optimaltin::order_k_optimize(
                 points.data(), sorted_rank.data(), n, on_boundary.data(), c, s, choice.native,
                 boundary_minima, monitor, costs.rank.empty() ? nullptr : costs.rank.data());
@@ -189,6 +231,7 @@ void bind_polygon(py::module_& m) {
         out["dp_value"] = solution.dp_value;
         out["pair_ratio"] = pair_solution.ratio;
         out["hard_faces"] = s.infeasible ? py::list() : polygon_faces(c, s, solution, original, costs.rank);
+        if (special && !simple && !s.infeasible) out["domain"] = whole_domain(c, s, original);
         out["rank_measure"] = to_numpy(std::move(costs.rank_measure),
                                        {static_cast<py::ssize_t>(costs.rank_measure.size())});
         std::int64_t alive = 0, fixed = 0, alive_triangles = 0;

@@ -7,6 +7,7 @@ void bind_delaunay(py::module_& m);
 void bind_flip(py::module_& m);
 void bind_mwt(py::module_& m);
 void bind_orderk(py::module_& m);
+void bind_pair_measures(py::module_& m);
 void bind_polygon(py::module_& m);
 void bind_stabbing_bounds(py::module_& m);
 void bind_stabbing_heuristic(py::module_& m);
@@ -18,6 +19,7 @@ PYBIND11_MODULE(_native, m) {
   bind_flip(m);
   bind_mwt(m);
   bind_orderk(m);
+  bind_pair_measures(m);
   bind_polygon(m);
   bind_stabbing_bounds(m);
   bind_stabbing_heuristic(m);

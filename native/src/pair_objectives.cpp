@@ -18,11 +18,11 @@ constexpr std::int64_t kInfinite = std::numeric_limits<std::int64_t>::max() / 4;
 // Twice the area of triangle t: a double with a rigorous error bound, and exactly on demand.
 class Areas {
  public:
-  Areas(const Point* p, const OrderKCandidates& c) : p_(p), c_(c), exact_(c.num_triangles()),
-        have_(c.num_triangles(), 0), value_(c.num_triangles()), error_(c.num_triangles()) {
+  Areas(const Point* p, const std::int32_t* triangles, std::size_t m) : p_(p), tri_(triangles),
+        exact_(m), have_(m, 0), value_(m), error_(m) {
     constexpr double u = 1.1102230246251565e-16;
-    for (std::size_t t = 0; t < c.num_triangles(); ++t) {
-      const Point &a = p[c.triangles[3 * t]], &b = p[c.triangles[3 * t + 1]], &d = p[c.triangles[3 * t + 2]];
+    for (std::size_t t = 0; t < m; ++t) {
+      const Point &a = p[tri_[3 * t]], &b = p[tri_[3 * t + 1]], &d = p[tri_[3 * t + 2]];
       double l = (b.x - a.x) * (d.y - a.y), r = (b.y - a.y) * (d.x - a.x);
       value_[t] = std::fabs(l - r);
       // Differences and products each within u relative, the subtraction too: a safe bound.
@@ -33,8 +33,7 @@ class Areas {
   double error(std::size_t t) const { return error_[t]; }
   const mpq_class& exact(std::size_t t) {
     if (!have_[t]) {
-      const Point &a = p_[c_.triangles[3 * t]], &b = p_[c_.triangles[3 * t + 1]],
-                  &d = p_[c_.triangles[3 * t + 2]];
+      const Point &a = p_[tri_[3 * t]], &b = p_[tri_[3 * t + 1]], &d = p_[tri_[3 * t + 2]];
       mpq_class ax(a.x), ay(a.y);
       mpq_class det = mpq_class(mpq_class(b.x) - ax) * mpq_class(mpq_class(d.y) - ay) -
                       mpq_class(mpq_class(b.y) - ay) * mpq_class(mpq_class(d.x) - ax);
@@ -46,7 +45,7 @@ class Areas {
 
  private:
   const Point* p_;
-  const OrderKCandidates& c_;
+  const std::int32_t* tri_;
   std::vector<mpq_class> exact_;
   std::vector<std::uint8_t> have_;
   std::vector<double> value_, error_;
@@ -87,6 +86,24 @@ int compare_exact(Areas& areas, std::int32_t a1, std::int32_t b1, std::int32_t a
   return cmp(left, right) < 0 ? -1 : cmp(left, right) > 0 ? 1 : 0;
 }
 
+// Dense exact ranks of the pairs' area ratios (equal ratio, equal rank).
+std::vector<std::int32_t> rank_pairs(Areas& areas,
+                                     const std::vector<std::pair<std::int32_t, std::int32_t>>& pairs) {
+  std::vector<std::int32_t> order(pairs.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](std::int32_t u, std::int32_t v) {
+    return compare_ratio(areas, pairs[u].first, pairs[u].second, pairs[v].first, pairs[v].second) < 0;
+  });
+  std::vector<std::int32_t> rank(pairs.size(), 0);
+  for (std::size_t i = 1; i < order.size(); ++i) {
+    const auto &u = pairs[order[i - 1]], &v = pairs[order[i]];
+    rank[order[i]] = rank[order[i - 1]] + (compare_ratio(areas, u.first, u.second, v.first, v.second) != 0);
+  }
+  return rank;
+}
+
+}  // namespace
+
 bool convex_edge(const Point* p, const double* z, std::int32_t x, std::int32_t y, std::int32_t w,
                  std::int32_t a) {
   using P3 = detail::Kernel::Point_3;
@@ -95,7 +112,19 @@ bool convex_edge(const Point* p, const double* z, std::int32_t x, std::int32_t y
                            P3(p[w].x, p[w].y, z[w]), P3(p[a].x, p[a].y, z[a])) == CGAL::POSITIVE;
 }
 
-}  // namespace
+std::vector<std::int32_t> area_ratio_ranks(
+    const Point* p, const std::int32_t* triangles, std::size_t m,
+    const std::vector<std::pair<std::int32_t, std::int32_t>>& pairs, std::vector<double>* ratios) {
+  Areas areas(p, triangles, m);
+  if (ratios != nullptr) {
+    ratios->resize(pairs.size());
+    for (std::size_t i = 0; i < pairs.size(); ++i) {
+      double a = areas.value(pairs[i].first), b = areas.value(pairs[i].second);
+      (*ratios)[i] = std::max(a, b) / std::min(a, b);
+    }
+  }
+  return rank_pairs(areas, pairs);
+}
 
 PairSolution optimize_pairs(const Point* p, const double* z, const OrderKCandidates& c,
                             const OrderKSubdivision& s, const std::vector<std::uint8_t>& outside,
@@ -117,7 +146,7 @@ PairSolution optimize_pairs(const Point* p, const double* z, const OrderKCandida
 
   // Exact pair costs: convex edges directly; area ratios ranked over all adjacent pairs.
   std::vector<std::int32_t> pair_base(nd + 1, 0), pair_rank;
-  Areas areas(p, c);
+  Areas areas(p, c.triangles.data(), c.num_triangles());
   if (objective == PairObjective::area_ratio) {
     // Pairs (left entry of d, left entry of d ^ 1) for even d (each undirected edge once).
     for (std::size_t d = 0; d < nd; ++d)
@@ -127,17 +156,7 @@ PairSolution optimize_pairs(const Point* p, const double* z, const OrderKCandida
       for (std::int32_t i = off[d], q = pair_base[d]; i < off[d + 1]; ++i)
         for (std::int32_t j = off[d + 1]; j < off[d + 2]; ++j, ++q)
           pairs[q] = {entries[i] / 3, entries[j] / 3};
-    std::vector<std::int32_t> order(pairs.size());
-    std::iota(order.begin(), order.end(), 0);
-    std::sort(order.begin(), order.end(), [&](std::int32_t u, std::int32_t v) {
-      return compare_ratio(areas, pairs[u].first, pairs[u].second, pairs[v].first, pairs[v].second) < 0;
-    });
-    pair_rank.assign(pairs.size(), 0);
-    for (std::size_t i = 1; i < order.size(); ++i) {
-      const auto &u = pairs[order[i - 1]], &v = pairs[order[i]];
-      pair_rank[order[i]] = pair_rank[order[i - 1]] +
-                            (compare_ratio(areas, u.first, u.second, v.first, v.second) != 0);
-    }
+    pair_rank = rank_pairs(areas, pairs);
   }
   bool bottleneck = objective == PairObjective::area_ratio;
   // Cost of the pair across d: entry e on the left of d, entry o (or -1) on the left of d ^ 1.

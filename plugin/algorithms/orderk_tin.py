@@ -11,11 +11,14 @@ HULL_MINIMA = "HULL_MINIMA"
 TIME_LIMIT = "TIME_LIMIT"
 
 OBJECTIVE_OPTIONS = ("Fewest local minima", "Least total edge length", "Largest smallest angle",
-                     "Smallest largest triangle area", "Shortest longest edge")
+                     "Smallest largest triangle area", "Shortest longest edge",
+                     "Most convex edges", "Smallest largest area ratio of adjacent triangles",
+                     "Smallest largest vertex degree")
 
 #: What the value of each objective measures (for the log).
 OBJECTIVE_VALUE_NAMES = ("Local minima", "Total edge length", "Smallest angle (degrees)",
-                         "Largest triangle area", "Longest edge")
+                         "Largest triangle area", "Longest edge", "Convex edges",
+                         "Largest area ratio of adjacent triangles", "Largest vertex degree")
 
 EXTRA_OUTPUTS = (
     ("DELAUNAY_LOCAL_MINIMA", "Local minima of the Delaunay TIN (same hull rule as the objective)",
@@ -42,7 +45,12 @@ the run slows down.</p>
 cocircular, the Delaunay TIN best for the objective); 1-5 is the useful range for terrain.<br>
 <b>OBJECTIVE</b>: 0 = fewest local minima (default), 1 = least total edge length; the
 bottleneck measures 2 = largest smallest angle (best-shaped triangles), 3 = smallest largest
-triangle area, 4 = shortest longest edge (each decided on exact comparisons of the measures).<br>
+triangle area, 4 = shortest longest edge (each decided on exact comparisons of the measures);
+and three measures that couple the polygons, solved by one exact integer program over all the
+order-k triangles (practical up to a few thousand points; for K = 1 the first and last are
+already NP-hard): 5 = most convex edges (interior edges where the surface bends up: the far
+vertex of one triangle strictly above the other's plane), 6 = smallest largest ratio of the
+areas of two triangles sharing an edge, 7 = smallest largest vertex degree.<br>
 <b>HULL_MINIMA</b> (default false): also count convex-hull vertices as local minima in the
 objective (LOCAL_MINIMA never counts them; LOCAL_MINIMA_WITH_HULL does).<br>
 <b>TIME_LIMIT</b> (seconds, default 600): the budget for the integer programs together. A face not
@@ -99,8 +107,9 @@ class OrderKTinAlgorithm(PointTinAlgorithm):
         feedback.pushInfo(
             f"{r.num_polygons} polygons (largest {r.max_polygon_triangles} Delaunay triangles), "
             f"{r.exact_fallback_faces} solved by the integer program; {r.seconds:.1f} s")
-        if objective == core.OBJECTIVE_MINIMA:
-            feedback.pushInfo(f"Local minima: {int(r.value)} (Delaunay TIN: "
+        if objective in (core.OBJECTIVE_MINIMA, core.OBJECTIVE_CONVEX_EDGES,
+                         core.OBJECTIVE_MAX_DEGREE):
+            feedback.pushInfo(f"{OBJECTIVE_VALUE_NAMES[objective]}: {int(r.value)} (Delaunay TIN: "
                               f"{int(r.delaunay_value)})")
         else:
             feedback.pushInfo(f"{OBJECTIVE_VALUE_NAMES[objective]}: {r.value:.6f} (Delaunay TIN: "

@@ -16,9 +16,6 @@ from ..io import qgis_io
 
 POLYGON = "POLYGON"
 
-POLYGON_OBJECTIVE_OPTIONS = OBJECTIVE_OPTIONS + (
-    "Most convex edges (polygons without points inside)",
-    "Smallest largest area ratio of adjacent triangles (polygons without points inside)")
 
 EXTRA_OUTPUTS = (
     ("POLYGONS_TRIANGULATED", "Polygons triangulated", QgsProcessingOutputNumber),
@@ -49,10 +46,12 @@ the others are dropped (DROPPED_POINTS counts them).<br>
 the nearest INPUT point (inside or outside the polygon); without INPUT, z = 0 (fine for the
 length objective).<br>
 <b>K</b> (default 2), <b>OBJECTIVE</b> (0 = fewest local minima, 1 = least total edge length,
-2 = largest smallest angle, 3 = smallest largest triangle area, 4 = shortest longest edge; for
-polygons without points inside or holes also the functions of adjacent triangle pairs: 5 = most
-convex edges (the surface a convex function across the edge), 6 = smallest largest ratio of the
-areas of two adjacent triangles) and <b>TIME_LIMIT</b> as in optimaltin:orderktin. <b>HULL_MINIMA</b>: count the polygon's boundary
+2 = largest smallest angle, 3 = smallest largest triangle area, 4 = shortest longest edge,
+5 = most convex edges (the surface a convex function across the edge), 6 = smallest largest
+ratio of the areas of two adjacent triangles, 7 = smallest largest vertex degree) and
+<b>TIME_LIMIT</b> as in optimaltin:orderktin. Objectives 5-7 are solved by dynamic programming
+on a polygon without points inside or holes (Theorems 2 and 4 of the paper), otherwise by one
+exact integer program over the polygon (a few thousand points at most). <b>HULL_MINIMA</b>: count the polygon's boundary
 vertices (outer ring and holes) as local minima too.</p>
 <p><b>Order</b>: the number of the polygon's points (its vertices and the points inside) strictly
 inside a triangle's circumcircle, also points the boundary hides; boundary edges themselves have
@@ -90,7 +89,7 @@ class PolygonTinAlgorithm(TinAlgorithmBase):
             K, "Order K (points allowed inside a triangle's circumcircle)",
             QgsProcessingParameterNumber.Integer, defaultValue=2, minValue=0))
         self.addParameter(QgsProcessingParameterEnum(
-            OBJECTIVE, "Objective", options=list(POLYGON_OBJECTIVE_OPTIONS), defaultValue=0))
+            OBJECTIVE, "Objective", options=list(OBJECTIVE_OPTIONS), defaultValue=0))
         self.addParameter(QgsProcessingParameterBoolean(
             HULL_MINIMA, "Count boundary vertices as local minima", defaultValue=False))
         self.addParameter(QgsProcessingParameterNumber(
@@ -146,10 +145,10 @@ class PolygonTinAlgorithm(TinAlgorithmBase):
         points = None
         if parameters.get(INPUT) not in (None, ""):
             points, _ = self.readPoints(parameters, context, steps, z_required=True)
-        if points is None and objective in (core.OBJECTIVE_MINIMA, 5) and not any(
+        if points is None and objective in (core.OBJECTIVE_MINIMA, core.OBJECTIVE_CONVEX_EDGES) and not any(
                 z is not None for _, parts in features for _, z in parts):
             raise QgsProcessingException(
-                f"{POLYGON_OBJECTIVE_OPTIONS[objective].lower()} needs elevations: give INPUT "
+                f"{OBJECTIVE_OPTIONS[objective].lower()} needs elevations: give INPUT "
                 "points or a PolygonZ layer")
 
         steps.setCurrentStep(1)

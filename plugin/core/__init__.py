@@ -14,8 +14,9 @@ from .errors import CanceledError, CollinearPointsError, DuplicatePointsError, I
 from .points import (DUPLICATE_RULES, DUPLICATES_ERROR, DUPLICATES_HIGHEST, DUPLICATES_LOWEST,
                      DUPLICATES_MEAN, PointSet, prepare_points)
 from .mwt import MwtReport, mwt
-from .order_k import (OBJECTIVE_LENGTH, OBJECTIVE_MAX_AREA, OBJECTIVE_MAX_EDGE, OBJECTIVE_MIN_ANGLE,
-                      OBJECTIVE_MINIMA, OBJECTIVES, OrderKReport, orderk)
+from .order_k import (OBJECTIVE_AREA_RATIO, OBJECTIVE_CONVEX_EDGES, OBJECTIVE_LENGTH,
+                      OBJECTIVE_MAX_AREA, OBJECTIVE_MAX_DEGREE, OBJECTIVE_MAX_EDGE,
+                      OBJECTIVE_MIN_ANGLE, OBJECTIVE_MINIMA, OBJECTIVES, OrderKReport, orderk)
 from .polygon import (NoTriangulationError, Polygon, PolygonReport, merge_tins, polygon_tin,
                       prepare_polygon, smallest_order)
 from .stabbing import (METHOD_AUTO, METHOD_EXACT, METHOD_HEURISTIC, METHODS, StabbingReport,
@@ -27,7 +28,8 @@ __all__ = [
     "DUPLICATE_RULES", "DUPLICATES_ERROR", "DUPLICATES_HIGHEST", "DUPLICATES_LOWEST",
     "DUPLICATES_MEAN", "PointSet", "prepare_points", "Tin", "delaunay", "tin_from_triangles",
     "OBJECTIVE_LENGTH", "OBJECTIVE_MAX_AREA", "OBJECTIVE_MAX_EDGE", "OBJECTIVE_MIN_ANGLE",
-    "OBJECTIVE_MINIMA", "OBJECTIVES", "OrderKReport", "orderk",
+    "OBJECTIVE_MINIMA", "OBJECTIVE_CONVEX_EDGES", "OBJECTIVE_AREA_RATIO", "OBJECTIVE_MAX_DEGREE",
+    "OBJECTIVES", "OrderKReport", "orderk",
     "MwtReport", "mwt",
     "NoTriangulationError", "Polygon", "PolygonReport", "merge_tins", "polygon_tin",
     "prepare_polygon", "smallest_order",

@@ -88,3 +88,43 @@ def stab_loads(xy, edges):
 def stabbing_number(loads):
     """The largest load over both axes of ``stab_loads`` (0 when there is no stab)."""
     return int(max([0] + [int(l.max()) for _, l in loads if len(l)]))
+
+
+def adjacent_pairs(triangles):
+    """The interior edges of a triangulation as pairs of triangles: ``(quads (p, 4), rows (p, 2))``
+    with quad ``(x, y, w, a)`` for the edge x-y between the counter-clockwise triangles
+    ``(x, y, w)`` and ``(y, x, a)``, and ``rows`` the positions of those two triangles."""
+    t = np.asarray(triangles, dtype=np.int64).reshape(-1, 3)
+    m = len(t)
+    x = t.reshape(-1)
+    y = t[:, [1, 2, 0]].reshape(-1)
+    w = t[:, [2, 0, 1]].reshape(-1)
+    row = np.repeat(np.arange(m), 3)
+    n = int(t.max()) + 1 if m else 0
+    key = x * n + y
+    order = np.argsort(key)
+    twin = np.searchsorted(key[order], y * n + x)
+    twin = np.minimum(twin, max(len(order) - 1, 0))
+    found = (key[order][twin] == y * n + x) & (x < y) if m else np.zeros(0, dtype=bool)
+    other = order[twin[found]]
+    quads = np.stack([x[found], y[found], w[found], w[other]], axis=1).astype(np.int32)
+    rows = np.stack([row[found], row[other]], axis=1).astype(np.int32)
+    return quads, rows
+
+
+def convex_edge_count(xy, z, triangles):
+    """Interior edges where the surface is convex: the far vertex of one triangle strictly above
+    the plane of the other (exact)."""
+    from . import _native
+    quads, _ = adjacent_pairs(triangles)
+    return int(np.count_nonzero(_native.convex_edges(xy, z, quads)))
+
+
+def largest_area_ratio(xy, triangles):
+    """The largest ratio of the areas of two triangles sharing an edge (1 when none do)."""
+    from . import _native
+    _, rows = adjacent_pairs(triangles)
+    if not len(rows):
+        return 1.0
+    _, ratios = _native.area_ratio_ranks(xy, np.asarray(triangles, dtype=np.int32), rows)
+    return float(ratios.max())

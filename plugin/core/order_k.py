@@ -11,9 +11,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import _native
+from . import _native, coupled_ilp
 from .errors import CanceledError, InputError
 from .face_ilp import face_minima, solve_face
+from .measures import convex_edge_count, largest_area_ratio
 from .points import PointSet, prepare_points
 from .tin import Tin, _call_native
 
@@ -22,8 +23,17 @@ OBJECTIVE_MINIMA, OBJECTIVE_LENGTH = 0, 1
 #: Bottleneck objectives (Theorem 1 with a max-combined measure): the largest smallest angle, the
 #: smallest largest triangle area, the shortest longest edge.
 OBJECTIVE_MIN_ANGLE, OBJECTIVE_MAX_AREA, OBJECTIVE_MAX_EDGE = 2, 3, 4
+#: Objectives that couple the regions (one integer program over all the order-k triangles, see
+#: ``coupled_ilp``; for a polygon without points inside, dynamic programs): the most convex
+#: interior edges, the smallest largest area ratio of adjacent triangles, the smallest largest
+#: vertex degree.
+OBJECTIVE_CONVEX_EDGES, OBJECTIVE_AREA_RATIO, OBJECTIVE_MAX_DEGREE = (
+    coupled_ilp.CONVEX_EDGES, coupled_ilp.AREA_RATIO, coupled_ilp.MAX_DEGREE)
+COUPLED_OBJECTIVES = (OBJECTIVE_CONVEX_EDGES, OBJECTIVE_AREA_RATIO, OBJECTIVE_MAX_DEGREE)
 OBJECTIVES = ("fewest local minima", "least total edge length", "largest smallest angle",
-              "smallest largest triangle area", "shortest longest edge")
+              "smallest largest triangle area", "shortest longest edge", "most convex edges",
+              "smallest largest area ratio of adjacent triangles",
+              "smallest largest vertex degree")
 
 #: Faces with more order-k triangles than this are not given to the integer program (its memory
 #: grows far faster than the face); they keep a heuristic solution and OPTIMAL becomes false.
@@ -99,6 +109,9 @@ def orderk(points, z=None, k=2, objective=OBJECTIVE_MINIMA, hull_minima=False, t
     check_objective(objective)
     if not time_limit or time_limit <= 0:
         raise InputError(f"TIME_LIMIT must be positive, got {time_limit}")
+    if objective in COUPLED_OBJECTIVES:
+        return _orderk_coupled(points, k, objective, hull_minima, time_limit, progress,
+                               is_canceled, log, start)
     rank = vertex_rank(points.z)
 
     def native_progress(fraction):
@@ -177,6 +190,59 @@ def orderk(points, z=None, k=2, objective=OBJECTIVE_MINIMA, hull_minima=False, t
     return tin
 
 
+def _orderk_coupled(points, k, objective, hull_minima, time_limit, progress, is_canceled, log,
+                    start):
+    """Objectives 5-7 on a point set: the order-k structure natively, then one integer program
+    over all its alive triangles (``coupled_ilp``). If it finds no solution in time, or the
+    triangles are too many, the Delaunay TIN (an order-k TIN for every K) is kept and OPTIMAL is
+    false."""
+    structure = _call_native(lambda xy, p, c: _native.orderk_structure(xy, k, p, c), points.xy,
+                             progress=(lambda f: progress(0.5 * f)) if progress else None,
+                             is_canceled=is_canceled)
+    if is_canceled is not None and is_canceled():
+        raise CanceledError("canceled")
+    alive = structure["candidate_alive"].astype(bool)
+    domain = {"triangles": structure["candidate_triangles"][alive],
+              "fixed_sides": structure["fixed_sides"]}
+    report = OrderKReport(k=k, objective=objective, hull_minima=bool(hull_minima))
+    sizes, components = structure["region_triangles"], structure["region_components"]
+    report.num_polygons = len(sizes)
+    report.max_polygon_triangles = int(sizes.max()) if len(sizes) else 0
+    report.max_polygon_components = int(components.max()) if len(components) else 0
+    report.stats = dict(structure["stats"])
+    delaunay = Tin(points, *_call_native(_native.delaunay, points.xy, is_canceled=is_canceled))
+    size = len(domain["triangles"])
+    if size > MAX_INTEGER_PROGRAM_TRIANGLES:
+        triangles, optimal = None, False
+        message = (f"not solved exactly ({size} order-k triangles, more than the integer program "
+                   f"takes ({MAX_INTEGER_PROGRAM_TRIANGLES}))")
+    else:
+        triangles, value, optimal, message = coupled_ilp.solve_coupled(
+            points.xy, points.z, domain, objective, time_limit)
+        message = "integer program " + message
+    if triangles is None:
+        triangles, optimal = delaunay.triangles, False
+        message += "; kept the Delaunay TIN"
+    report.exact_fallback_faces = 1
+    report.optimal = optimal
+    report.faces.append({"regions": list(range(len(sizes))), "delaunay_triangles":
+                         len(delaunay.triangles), "candidate_triangles": size,
+                         "optimal": optimal, "message": message})
+    if log is not None:
+        log(f"all {len(sizes)} regions together ({size} order-k triangles): {message}")
+    tin = Tin(points, triangles, optimal=optimal, progress=progress, is_canceled=is_canceled)
+    tin.on_hull = delaunay.on_hull
+    report.value = measure(tin, objective, hull_minima)
+    report.delaunay_value = measure(delaunay, objective, hull_minima)
+    tin.report = report
+    tin.delaunay_local_min = delaunay.local_min_with_hull if hull_minima else delaunay.local_min
+    report.delaunay_local_minima = int(tin.delaunay_local_min.sum())
+    report.seconds = time.monotonic() - start
+    if progress is not None:
+        progress(1.0)
+    return tin
+
+
 class _Fallback:
     """Triangles for a face that is not solved exactly: for fewest minima, those of the flip
     heuristic's TIN (an order-k triangulation contains every fixed edge, so its triangles split
@@ -238,7 +304,14 @@ def check_objective(objective):
 
 def measure(tin, objective, hull_minima):
     """The objective of a TIN: number of local minima, total edge length, smallest angle
-    (degrees), largest triangle area or longest edge."""
+    (degrees), largest triangle area, longest edge, convex interior edges, largest area ratio
+    of adjacent triangles or largest vertex degree."""
+    if objective == OBJECTIVE_CONVEX_EDGES:
+        return float(convex_edge_count(tin.xy, tin.z, tin.triangles))
+    if objective == OBJECTIVE_AREA_RATIO:
+        return largest_area_ratio(tin.xy, tin.triangles)
+    if objective == OBJECTIVE_MAX_DEGREE:
+        return float(tin.degree.max()) if len(tin.degree) else 0.0
     if objective == OBJECTIVE_LENGTH:
         return math.fsum(tin.edge_lengths)
     if objective == OBJECTIVE_MIN_ANGLE:

@@ -21,8 +21,11 @@ import numpy as np
 
 from . import _native
 from .errors import CanceledError, InputError
+from .coupled_ilp import solve_coupled
 from .face_ilp import INFEASIBLE, solve_face
-from .order_k import (OBJECTIVE_LENGTH, OBJECTIVE_MINIMA, OBJECTIVES, check_objective,
+from .measures import adjacent_pairs
+from .order_k import (COUPLED_OBJECTIVES, OBJECTIVE_AREA_RATIO, OBJECTIVE_CONVEX_EDGES,
+                      OBJECTIVE_LENGTH, OBJECTIVE_MAX_DEGREE, OBJECTIVE_MINIMA, check_objective,
                       check_optimized_value, measure, vertex_rank)
 from .points import PointSet
 from .tin import Tin, _call_native
@@ -30,16 +33,6 @@ from .tin import Tin, _call_native
 #: Faces larger than this are not given to the integer program (see order_k).
 MAX_INTEGER_PROGRAM_TRIANGLES = 250_000
 
-#: Functions of edge-adjacent triangle pairs (Theorem 4), for polygons without points inside or
-#: holes: the most convex interior edges (the surface a convex function across the edge: the
-#: far vertex strictly above the plane of the other triangle), the smallest largest ratio of the
-#: areas of two adjacent triangles.
-OBJECTIVE_CONVEX_EDGES, OBJECTIVE_AREA_RATIO = 5, 6
-#: The smallest largest vertex degree (Theorem 2), for the same polygons.
-OBJECTIVE_MAX_DEGREE = 7
-POLYGON_OBJECTIVES = OBJECTIVES + ("most convex edges",
-                                   "smallest largest area ratio of adjacent triangles",
-                                   "smallest largest vertex degree")
 
 
 class NoTriangulationError(InputError):
@@ -210,14 +203,11 @@ def polygon_tin(polygon, k=2, objective=OBJECTIVE_MINIMA, boundary_minima=False,
     k = int(k)
     if k < 0:
         raise InputError(f"K must be a non-negative integer, got {k}")
-    pairs = objective in (OBJECTIVE_CONVEX_EDGES, OBJECTIVE_AREA_RATIO)
-    degree = objective == OBJECTIVE_MAX_DEGREE
-    if not (pairs or degree):
-        check_objective(objective)
-    elif polygon.num_rings > 1 or len(polygon.z) > polygon.num_boundary:
-        raise InputError(f"OBJECTIVE {objective} ({POLYGON_OBJECTIVES[objective]}) needs a polygon "
-                         "without points inside or holes (Theorems 2 and 4 of the paper cover "
-                         "only those)")
+    check_objective(objective)
+    # Objectives 5-7: dynamic programs (Theorems 2 and 4) on a polygon without points inside or
+    # holes, else one integer program over the whole polygon.
+    coupled = objective in COUPLED_OBJECTIVES
+    by_program = coupled and (polygon.num_rings > 1 or len(polygon.z) > polygon.num_boundary)
     if not time_limit or time_limit <= 0:
         raise InputError(f"TIME_LIMIT must be positive, got {time_limit}")
     rank = vertex_rank(polygon.z)
@@ -243,6 +233,10 @@ def polygon_tin(polygon, k=2, objective=OBJECTIVE_MINIMA, boundary_minima=False,
     report.exact_fallback_faces = len(faces)
     deadline = time.monotonic() + time_limit
     face_values = []
+    if by_program:
+        pieces = [_solve_whole(polygon, result["domain"], objective, time_limit, report, log,
+                               lambda: _no_triangulation(polygon, k, smallest, time_limit,
+                                                         is_canceled))]
     for number, face in enumerate(faces):
         if is_canceled is not None and is_canceled():
             raise CanceledError("canceled")
@@ -274,16 +268,11 @@ def polygon_tin(polygon, k=2, objective=OBJECTIVE_MINIMA, boundary_minima=False,
     tin = Tin(points, np.concatenate(pieces), optimal=report.optimal, progress=progress,
               is_canceled=is_canceled)
     tin.on_hull = polygon.on_boundary
-    if pairs:
-        report.value = _pair_value(tin, objective, result)
-    elif degree:
-        report.value = float(max_vertex_degree(tin))
-        if report.value != result["dp_value"]:
-            raise RuntimeError("internal error: the largest vertex degree of the result differs "
-                               "from the dynamic program's")
-    else:
-        report.value = measure(tin, objective, boundary_minima)
+    report.value = measure(tin, objective, boundary_minima)
+    if not coupled:
         check_optimized_value(report.value, result, face_values, objective)
+    elif not by_program:
+        _check_coupled_value(tin, report.value, objective, result)
     tin.report = report
     report.seconds = time.monotonic() - start
     return tin
@@ -360,48 +349,38 @@ def merge_tins(tins):
     return merged
 
 
-def _pair_value(tin, objective, result):
-    """The pair objective of the result, recomputed from its triangles (exactly for the convex
-    edges) and checked against the dynamic program's value."""
-    t = tin.triangles.astype(np.int64)
-    sides = {}
-    for row, (a, b, c) in enumerate(t.tolist()):
-        for x, y, w in ((a, b, c), (b, c, a), (c, a, b)):
-            sides[(x, y)] = (row, w)
-    interior = [(x, y, w, sides[(y, x)][1]) for (x, y), (_, w) in sides.items()
-                if (y, x) in sides and x < y]
+def _solve_whole(polygon, domain, objective, time_limit, report, log, no_triangulation):
+    """Objectives 5-7 on a polygon with points inside or holes: one integer program over all
+    its admissible triangles (``coupled_ilp``). Returns the triangles."""
+    size = len(domain["triangles"])
+    if size > MAX_INTEGER_PROGRAM_TRIANGLES:
+        raise InputError(f"the polygon has {size} order-k triangles, more than the integer "
+                         "program takes; lower K or split the polygon")
+    triangles, _, optimal, message = solve_coupled(polygon.xy, polygon.z, domain, objective,
+                                                   time_limit)
+    if message == INFEASIBLE:
+        raise no_triangulation()
+    if triangles is None:
+        raise InputError(f"the polygon ({size} order-k triangles) found no triangulation: "
+                         f"{message}; raise TIME_LIMIT")
+    report.exact_fallback_faces = 1
+    report.optimal &= optimal
+    report.faces.append({"regions": list(range(report.num_polygons)),
+                         "candidate_triangles": size, "optimal": optimal, "message": message})
+    if log is not None:
+        log(f"the whole polygon ({size} order-k triangles): integer program {message}")
+    return triangles
+
+
+def _check_coupled_value(tin, value, objective, result):
+    """The value recomputed from the triangles must be the dynamic program's: its non-convex
+    interior edges, largest area ratio or largest degree."""
     if objective == OBJECTIVE_CONVEX_EDGES:
-        convex = sum(_above(tin.xy, tin.z, x, y, w, a) for x, y, w, a in interior)
-        if len(interior) - convex != result["dp_value"]:
-            raise RuntimeError("internal error: the convex edges of the result differ from the "
-                               "dynamic program's count")
-        return float(convex)
-    area = tin.attributes["area"]
-    ratios = [max(area[sides[(x, y)][0]], area[sides[(y, x)][0]]) /
-              min(area[sides[(x, y)][0]], area[sides[(y, x)][0]]) for x, y, _, _ in interior]
-    value = max(ratios, default=1.0)
-    if not math.isclose(value, result["pair_ratio"], rel_tol=1e-9):
-        raise RuntimeError(f"internal error: the largest area ratio {value} differs from the "
-                           f"dynamic program's {result['pair_ratio']}")
-    return value
-
-
-def max_vertex_degree(tin):
-    """The largest number of edges at a vertex of the TIN."""
-    t = tin.triangles.astype(np.int64)
-    a, b = t.reshape(-1), t[:, [1, 2, 0]].reshape(-1)
-    n = len(tin.z)
-    edges = np.unique(np.minimum(a, b) * n + np.maximum(a, b))
-    degree = np.bincount(np.concatenate([edges // n, edges % n]), minlength=n)
-    return int(degree.max()) if len(degree) else 0
-
-
-def _above(xy, z, x, y, w, a):
-    """Is vertex a strictly above the plane through x, y, w (counter-clockwise)? Exact."""
-    px, py, pz = (Fraction(float(v)) for v in (xy[x, 0], xy[x, 1], z[x]))
-    u = [Fraction(float(xy[i, 0])) - px for i in (y, w, a)]
-    v = [Fraction(float(xy[i, 1])) - py for i in (y, w, a)]
-    h = [Fraction(float(z[i])) - pz for i in (y, w, a)]
-    det = (u[0] * (v[1] * h[2] - h[1] * v[2]) - v[0] * (u[1] * h[2] - h[1] * u[2])
-           + h[0] * (u[1] * v[2] - v[1] * u[2]))
-    return det > 0
+        same = len(adjacent_pairs(tin.triangles)[0]) - value == result["dp_value"]
+    elif objective == OBJECTIVE_AREA_RATIO:
+        same = math.isclose(value, result["pair_ratio"], rel_tol=1e-9)
+    else:
+        same = value == result["dp_value"]
+    if not same:
+        raise RuntimeError(f"internal error: the value of the result {value} differs from the "
+                           f"dynamic program's ({result['dp_value']}, {result['pair_ratio']})")

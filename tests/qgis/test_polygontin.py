@@ -183,15 +183,42 @@ def test_bottleneck_objective_runs_and_reports(algorithm):
     assert area.max() == pytest.approx(expected, rel=1e-12)
 
 
+@pytest.mark.parametrize("algorithm", ["orderktin", "polygontin"])
+def test_coupled_objectives_run_and_report(algorithm):
+    # Objectives 5 and 7 with points inside: one integer program over all order-k triangles.
+    from optimal_tin import core
+    rng = np.random.default_rng(6)
+    xy, z = points_in_box(rng, 60, np.array([101.0, 1.0]), np.array([149.0, 49.0]))
+    for objective in (5, 7):
+        parameters = {"INPUT": memory_points(xy, z), "K": 2, "OBJECTIVE": objective,
+                      "OUTPUT": "TEMPORARY_OUTPUT", "OUTPUT_VERTICES": "TEMPORARY_OUTPUT"}
+        if algorithm == "polygontin":
+            parameters["POLYGON"] = polygon_layer([wkt(SQUARE)])
+            tin = core.polygon_tin(core.prepare_polygon(SQUARE, [], xy, z), k=2,
+                                   objective=objective)
+        else:
+            tin = core.orderk(xy, z, k=2, objective=objective)
+        feedback = RecordingFeedback()
+        r = run(algorithm, parameters, feedback)
+        assert r["OPTIMAL"] is True and r["MAX_ORDER"] <= 2 and r["EXACT_FALLBACK_FACES"] == 1
+        assert tin.report.exact_fallback_faces == 1
+        if objective == 7:
+            degree = layer_arrays(r["OUTPUT_VERTICES"], ["degree"])["degree"]
+            assert degree.max() == tin.report.value
+        else:
+            assert r["NUM_TRIANGLES"] == len(tin.triangles)
+
+
 def test_polygontin_pair_objective_on_a_polygon_z():
-    # A PolygonZ without points inside: most convex edges (objective 5) and the area ratio (6).
+    # A PolygonZ without points inside: most convex edges (objective 5), the area ratio (6) and
+    # the largest vertex degree (7), by the dynamic programs.
     from optimal_tin import core
     rng = np.random.default_rng(8)
     angles = np.sort(rng.random(12)) * 2 * np.pi
     ring = [(float(50 + 30 * np.cos(a)), float(50 + 30 * np.sin(a)), float(rng.random() * 10))
             for a in angles]
     text = "Polygon Z ((" + ", ".join(f"{x!r} {y!r} {h!r}" for x, y, h in ring + ring[:1]) + "))"
-    for objective in (5, 6):
+    for objective in (5, 6, 7):
         r = run("polygontin", {"POLYGON": polygon_layer([text], z=True), "K": 3,
                                "OBJECTIVE": objective, "OUTPUT": "TEMPORARY_OUTPUT"})
         polygon = core.prepare_polygon([p[:2] for p in ring], vertex_z=[p[2] for p in ring])

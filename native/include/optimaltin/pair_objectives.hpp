@@ -19,6 +19,7 @@
 #pragma once
 
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "optimaltin/orderk.hpp"
@@ -40,5 +41,15 @@ struct PairSolution {
 PairSolution optimize_pairs(const Point* points, const double* z, const OrderKCandidates& c,
                             const OrderKSubdivision& s, const std::vector<std::uint8_t>& outside,
                             std::int32_t root, PairObjective objective, Progress& progress);
+
+// The two measures on their own (for the integer program of the coupled cases):
+// Is a strictly above the plane through x, y, w (counter-clockwise)? Exact.
+bool convex_edge(const Point* p, const double* z, std::int32_t x, std::int32_t y, std::int32_t w,
+                 std::int32_t a);
+// Dense exact ranks of max(A, A') / min(A, A') over pairs of the m triangles (3 vertex ids
+// each); ratios, when given, receives each pair's ratio in floating point.
+std::vector<std::int32_t> area_ratio_ranks(
+    const Point* p, const std::int32_t* triangles, std::size_t m,
+    const std::vector<std::pair<std::int32_t, std::int32_t>>& pairs, std::vector<double>* ratios);
 
 }  // namespace optimaltin
