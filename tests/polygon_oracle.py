@@ -39,6 +39,15 @@ Contract (all combinatorial decisions exact)
   smallest angle in DEGREES (a positive float; larger is better); for ``"max_area"`` the area,
   for ``"max_edge"`` the length (floats). Each value is one correctly rounded conversion of the
   exact key, so equal keys give equal floats.
+  ``"max_degree"``: the largest vertex degree (triangulation edges at a vertex, boundary edges
+  included); key and value the int. Pair objectives, over the interior edges x-y shared by the
+  CCW triangles (x, y, w) and (y, x, a): ``"convex_edges"``, the number of CONVEX interior edges,
+  to be MAXIMISED: convex when a is strictly above the plane through x, y, w (exact sign of the
+  3x3 determinant with rows p - x, p in (y, w, a), columns (dx, dy, dz), z as exact Fractions;
+  it is symmetric in the two triangles); key minus the count, value the count (int).
+  ``"area_ratio"``: the largest max(A, A') / min(A, A') of the two triangles' areas; key the
+  exact Fraction (1 without interior edges), value its float. Only ``"minima"`` and
+  ``"convex_edges"`` use z.
 
 Public functions
 ----------------
@@ -77,8 +86,9 @@ if TESTS_DIR not in sys.path:  # usable outside pytest too
 import oracle  # noqa: E402
 import orderk_oracle as ko  # noqa: E402
 
-OBJECTIVES = ("minima", "length", "max_area", "min_angle", "max_edge")
 BOTTLENECKS = ("max_area", "min_angle", "max_edge")
+PAIR_OBJECTIVES = ("convex_edges", "area_ratio")  # measured on pairs of adjacent triangles
+OBJECTIVES = ("minima", "length") + BOTTLENECKS + ("max_degree",) + PAIR_OBJECTIVES
 
 _orient = oracle._orient_exact  # sign of the turn on exact numbers (ints or Fractions)
 
@@ -344,13 +354,77 @@ def _key_to_value(key, objective, D):
     return math.degrees(math.atan(math.sqrt(-key)))
 
 
+def _area2(P, tri):
+    """Twice the area of a triangle on exact integer points (positive for CCW)."""
+    a, b, c = (P[i] for i in tri)
+    return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+
+
+def _exact_heights(z):
+    """z as exact Fractions; a height that is not finite cannot be decided exactly."""
+    z = np.asarray(z, dtype=np.float64)
+    if not np.isfinite(z).all():
+        raise ValueError("convex_edges needs finite heights")
+    return [Fraction(float(v)) for v in z]
+
+
+def _is_convex(P, Z, x, y, w, a):
+    """a strictly above the plane through x, y, w ((x, y, w) CCW): exact sign of the 3x3
+    determinant with rows p - x, p in (y, w, a). The x and y columns are scaled by the common D
+    of the exact points, which multiplies the determinant by D^2 > 0 and keeps the sign."""
+    (r0, r1, r2) = [(P[p][0] - P[x][0], P[p][1] - P[x][1], Z[p] - Z[x]) for p in (y, w, a)]
+    det = (r0[0] * (r1[1] * r2[2] - r1[2] * r2[1]) - r0[1] * (r1[0] * r2[2] - r1[2] * r2[0])
+           + r0[2] * (r1[0] * r2[1] - r1[1] * r2[0]))
+    return det > 0
+
+
+def _area_ratio(P, t, u):
+    """max(A, A') / min(A, A') of two non-degenerate triangles, as an exact Fraction."""
+    s, r = abs(_area2(P, t)), abs(_area2(P, u))
+    return Fraction(max(s, r), min(s, r))
+
+
+def _adjacent_pairs(tris):
+    """``(x, y, w, a)`` for every interior edge x < y: the triangles (x, y, w) and (y, x, a)
+    (CCW) share it. Not validated: a repeated directed edge keeps its last triangle."""
+    third = {}
+    for a, b, c in tris:
+        for u, v, w in ((a, b, c), (b, c, a), (c, a, b)):
+            third[(u, v)] = w
+    return [(x, y, w, third[(y, x)]) for (x, y), w in third.items()
+            if x < y and (y, x) in third]
+
+
 def _key(xy, pts, z, triangles, objective, countable):
     tris = np.asarray(triangles, dtype=np.int64).reshape(-1, 3).tolist()
+    P = [pts[i] for i in range(len(xy))]
     if objective in BOTTLENECKS:
-        P = [pts[i] for i in range(len(xy))]
         return max(_triangle_key(P, t, objective) for t in tris)
+    if objective == "max_degree":
+        degree = [0] * len(xy)
+        for u, v in ko._edges_of(tris):
+            degree[u] += 1
+            degree[v] += 1
+        return max(degree)
+    if objective == "convex_edges":  # minus the count: smaller key = more convex edges
+        Z = _exact_heights(z)
+        return -sum(_is_convex(P, Z, *pair) for pair in _adjacent_pairs(tris))
+    if objective == "area_ratio":
+        return max((_area_ratio(P, (x, y, w), (y, x, a)) for x, y, w, a in _adjacent_pairs(tris)),
+                   default=Fraction(1))
     return ko._objective_from_edges(xy, [float(v) for v in z], ko._edges_of(tris), objective,
                                     countable)
+
+
+def _value(key, objective, D):
+    """The documented value of an exact key (D: the exact points' common scale)."""
+    if objective in BOTTLENECKS:
+        return _key_to_value(key, objective, D)
+    if objective == "convex_edges":
+        return -key
+    if objective == "area_ratio":
+        return float(key)  # Fraction -> float is correctly rounded
+    return key
 
 
 def _countable(boundary_mask, boundary_minima):
@@ -360,7 +434,8 @@ def _countable(boundary_mask, boundary_minima):
 
 def polygon_objective_key(xy, z, triangles, objective, boundary_mask, boundary_minima=False):
     """Exact comparable key of a triangulation (smaller is better): minima int, length float,
-    bottlenecks the exact largest per-triangle key (int or Fraction)."""
+    bottlenecks the exact largest per-triangle key (int or Fraction), max_degree int,
+    convex_edges minus the convex count (int), area_ratio the largest ratio (Fraction)."""
     _check_objective(objective)
     xy = np.ascontiguousarray(xy, dtype=np.float64)
     return _key(xy, oracle.exact_points(xy), np.asarray(z, dtype=np.float64), triangles,
@@ -368,13 +443,12 @@ def polygon_objective_key(xy, z, triangles, objective, boundary_mask, boundary_m
 
 
 def polygon_objective_value(xy, z, triangles, objective, boundary_mask, boundary_minima=False):
-    """Objective of a triangulation recomputed from its triangles: ``"minima"`` int, the others
-    float (``"min_angle"``: the smallest angle in degrees, see the module docstring).
+    """Objective of a triangulation recomputed from its triangles: ``"minima"``,
+    ``"max_degree"`` and ``"convex_edges"`` (the convex count) int, the others float
+    (``"min_angle"``: the smallest angle in degrees, see the module docstring).
     ``boundary_mask``: True for ring vertices (``ring_of_vertex >= 0``). Not validated here."""
     key = polygon_objective_key(xy, z, triangles, objective, boundary_mask, boundary_minima)
-    if objective in BOTTLENECKS:
-        return _key_to_value(key, objective, oracle.exact_points(xy).D)
-    return key
+    return _value(key, objective, oracle.exact_points(np.asarray(xy, dtype=np.float64)).D)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -536,6 +610,55 @@ def _solve(g, z, k, objective, boundary_minima, time_limit, info=None):
         cost = np.concatenate([cost, [1.0]])
         integrality = np.concatenate([integrality, [1.0]])
         upper = np.concatenate([upper, [float(max(len(distinct) - 1, 0))]])
+    elif objective == "max_degree":
+        at = {v: {} for v in range(n)}  # vertex -> {triangle: its coefficient in the degree}
+        for e, (u, v) in enumerate(edges):
+            for t in presence(e):
+                for w in (u, v):
+                    at[w][t] = at[w].get(t, 0) + 1  # a triangle can be left of both sides at w
+        for v in range(n):  # T >= sum of X_e over the candidate edges e at v
+            add_row([(m, 1.0)] + [(t, -float(c)) for t, c in at[v].items()], 0.0, np.inf)
+        cost = np.concatenate([cost, [1.0]])
+        integrality = np.concatenate([integrality, [1.0]])
+        upper = np.concatenate([upper, [float(n - 1)]])
+    elif objective in PAIR_OBJECTIVES:
+        # Pairs (t left, t' right) of every non-boundary candidate edge u < v: t = (u, v, w) and
+        # t' = (v, u, a) (CCW); both chosen exactly when u-v is an interior edge between them.
+        pairs, tri_list = [], tris.tolist()
+        for e, (u, v) in enumerate(edges):
+            if is_boundary[e]:
+                continue
+            left = [t for t, side in incid[e] if side > 0]
+            right = [t for t, side in incid[e] if side < 0]
+            for t in left:
+                (w,) = [c for c in tri_list[t] if c not in (u, v)]
+                for r in right:
+                    (a,) = [c for c in tri_list[r] if c not in (u, v)]
+                    pairs.append((t, r, u, v, w, a))
+        if objective == "convex_edges":
+            # Continuous w_p in [0, 1] with w_p >= x_t + x_t' - 1 for the NON-convex pairs only
+            # (a convex pair would cost nothing), sum of w_p minimised: at 0/1 x each w_p is
+            # pushed down to x_t x_t', so the sum is the number of non-convex interior edges.
+            Z = _exact_heights(z)
+            bad = [p for p in pairs if not _is_convex(g.P, Z, *p[2:])]
+            for q, (t, r, *_) in enumerate(bad):
+                add_row([(m + q, 1.0), (t, -1.0), (r, -1.0)], -1.0, np.inf)
+            cost = np.concatenate([cost, np.ones(len(bad))])
+            integrality = np.concatenate([integrality, np.zeros(len(bad))])
+            upper = np.concatenate([upper, np.ones(len(bad))])
+        else:
+            # Pairs ranked by their exact ratio (equal ratio, equal rank; rank 0 is ratio 1,
+            # also the key without interior edges); integer T >= rank (x_t + x_t' - 1).
+            ratios = [_area_ratio(g.P, (u, v, w), (v, u, a)) for _, _, u, v, w, a in pairs]
+            distinct = sorted(set(ratios) | {Fraction(1)})
+            rank_of = {key: r for r, key in enumerate(distinct)}
+            for (t, r, *_), ratio in zip(pairs, ratios):
+                rank = float(rank_of[ratio])
+                if rank > 0:
+                    add_row([(m, 1.0), (t, -rank), (r, -rank)], -rank, np.inf)
+            cost = np.concatenate([cost, [1.0]])
+            integrality = np.concatenate([integrality, [1.0]])
+            upper = np.concatenate([upper, [float(len(distinct) - 1)]])
     nvar = len(cost)
 
     A = scipy.sparse.csr_matrix((vals, (rows, cols)), shape=(len(lo), nvar))
@@ -557,10 +680,14 @@ def _solve(g, z, k, objective, boundary_minima, time_limit, info=None):
     if objective is None:
         return 0, chosen
     key = _key(g.xy, g.pts, z, chosen, objective, countable)
-    if objective == "minima":
+    if objective in ("minima", "max_degree"):
         assert key == round(res.fun), (key, res.fun)
     elif objective == "length":
         assert abs(key - res.fun / scale) <= 1e-7 * max(1.0, key), (key, res.fun / scale)
+    elif objective == "convex_edges":
+        # Interior edges of every triangulation: (3 (2 n - b + 2 h - 2) - b) / 2.
+        interior = (3 * (2 * n - len(g.edges) + 2 * g.n_holes - 2) - len(g.edges)) // 2
+        assert -key == interior - round(res.fun), (-key, interior, res.fun)
     else:
         assert rank_of[key] == round(res.fun), (rank_of[key], res.fun)
     if info is not None:
@@ -598,6 +725,13 @@ def polygon_ilp_optimum(outer, holes, inner, z, k, objective, boundary_minima=Fa
     triangle costs its side lengths, halved for non-boundary sides. Bottlenecks: the admissible
     triangles are ranked by their exact key (equal keys, equal rank) and ``T >= rank_t x_t``
     with ``T`` minimised; the optimum's measure is then recomputed from its triangles.
+    ``"max_degree"``: integer ``T >= sum X_e`` over the candidate edges e at each vertex.
+    Pair objectives, over the pairs (t left, t' right) of each non-boundary candidate edge:
+    ``"convex_edges"`` minimises the sum of continuous ``w_tt' >= x_t + x_t' - 1`` (in [0, 1])
+    over the non-convex pairs, i.e. the non-convex interior edges (the number of interior edges
+    is fixed); ``"area_ratio"`` ranks the pairs by their exact ratio (rank 0 = ratio 1) and
+    minimises an integer ``T >= rank_tt' (x_t + x_t' - 1)``. Each optimum is recomputed exactly
+    from the chosen triangles and compared with the solver's.
 
     Returns ``(value, triangles)`` (value as in :func:`polygon_objective_value`), or
     ``(None, None)`` when no order-k triangulation exists. The triangulation is checked exactly
@@ -612,8 +746,7 @@ def polygon_ilp_optimum(outer, holes, inner, z, k, objective, boundary_minima=Fa
     key, chosen = _solve(g, z, int(k), objective, boundary_minima, time_limit, info)
     if key is None:
         return None, None
-    value = _key_to_value(key, objective, g.pts.D) if objective in BOTTLENECKS else key
-    return value, chosen
+    return _value(key, objective, g.pts.D), chosen
 
 
 def smallest_order(outer, holes, inner, time_limit=60):
@@ -728,8 +861,7 @@ def enumerate_polygon_optimum(outer, holes, inner, z, k, objective, boundary_min
         return None, None
     best_tris = np.array(best_tris, dtype=np.int64)
     check_polygon_triangulation(g.xy, g.edges, best_tris)
-    value = _key_to_value(best, objective, g.pts.D) if objective in BOTTLENECKS else best
-    return value, best_tris
+    return _value(best, objective, g.pts.D), best_tris
 
 
 # ----------------------------------------------------------------------------------------------

@@ -315,6 +315,38 @@ def test_coupled_objectives_with_points_inside_match_enumeration():
     assert checked > 90
 
 
+def test_coupled_objectives_match_the_oracle_program():
+    # Beyond enumeration: polygons with 6-14 points inside, against the oracle's own integer
+    # program (a different linearisation), compared by the exact recount of both results.
+    rng = np.random.default_rng(37)
+    names = {5: "convex_edges", 6: "area_ratio", 7: "max_degree"}
+    checked = 0
+    for trial in range(12):
+        if trial % 3 == 2:
+            outer, holes = po.polygon_with_hole(rng, 7, 4)
+        else:
+            outer, holes = po.random_simple_polygon(rng, 7 + trial % 3), []
+        inner = po.points_inside(rng, outer, holes, count=6 + trial)
+        xy, _, _ = po.polygon_points(outer, holes, inner)
+        polygon = core.prepare_polygon(outer, holes, inner, _height(inner),
+                                       vertex_z=_height(np.concatenate([outer, *holes])))
+        for k in (0, 1, 2, 4):
+            for objective in (5, 6, 7):
+                value, theirs = po.polygon_ilp_optimum(outer, holes, inner, _height(xy), k,
+                                                       names[objective])
+                if value is None:
+                    with pytest.raises(core.NoTriangulationError):
+                        core.polygon_tin(polygon, k=k, objective=objective, smallest=False)
+                    continue
+                tin = core.polygon_tin(polygon, k=k, objective=objective)
+                po.check_polygon_triangulation(polygon.xy, polygon.boundary, tin.triangles, k)
+                mine = _coupled_measures(polygon.xy, polygon.z, tin.triangles)[objective]
+                assert mine == _coupled_measures(xy, _height(xy), theirs)[objective], \
+                    (trial, k, objective)
+                checked += 1
+    assert checked > 100
+
+
 def test_coupled_objectives_on_point_sets_match_enumeration():
     # orderktin objectives 5-7: one integer program over all the order-k triangles, against
     # every order-k triangulation of small point sets (random, with a cocircular square).

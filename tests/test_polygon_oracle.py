@@ -5,7 +5,10 @@ and hand-made cases whose numbers are derived in the comments.
 
 Pure Python; nothing from optimal_tin / plugin is imported.
 """
+import itertools
 import math
+from collections import Counter
+from fractions import Fraction
 
 import numpy as np
 import pytest
@@ -18,6 +21,7 @@ import polygon_oracle as po
 
 CASES = (("minima", False), ("minima", True), ("length", False), ("max_area", False),
          ("min_angle", False), ("max_edge", False))
+NEW_OBJECTIVES = ("max_degree",) + po.PAIR_OBJECTIVES
 TERRAINS = ("maungawhau_volcano", "kinzel_springs_vip_mountain", "delft_ahn_flat_urban",
             "autzen_urban_lidar")
 
@@ -91,6 +95,38 @@ INSTANCES = _instances()
 IDS = [i[0] for i in INSTANCES]
 
 
+def _hull_instances():
+    """(id, outer, holes, inner, z): point sets given as their convex hull (collinear hull points
+    as ring vertices) with the other points inside; random floats and small lattices (collinear
+    and cocircular points), integer heights with ties on most."""
+    rng = np.random.default_rng(20250311)
+    out = []
+    while len(out) < 8:
+        q = len(out)
+        n = 7 + q % 5
+        if q % 2:
+            grid = np.array([(x, y) for x in range(4) for y in range(3 + q % 3)], dtype=float)
+            xy = grid[rng.choice(len(grid), size=n, replace=False)]
+        else:
+            xy = rng.random((n, 2))
+        try:
+            hull = oracle.convex_hull(xy)
+        except ValueError:  # all collinear
+            continue
+        rest = [i for i in range(n) if i not in set(hull)]
+        if not rest:
+            continue
+        z = rng.integers(0, 3, size=n).astype(float) if q % 4 != 2 else rng.random(n)
+        # z follows the polygon order of P: ring, then the inner points
+        out.append((f"{q:02d}-hull{'-lattice' if q % 2 else ''}", xy[hull], [], xy[rest],
+                    z))
+    return out
+
+
+HULL_INSTANCES = _hull_instances()
+HULL_IDS = [i[0] for i in HULL_INSTANCES]
+
+
 def test_enough_instances():
     assert len(INSTANCES) >= 30
     assert all(len(z) <= 12 for *_, z in INSTANCES)
@@ -127,6 +163,191 @@ def test_ilp_equals_enumeration(name, outer, holes, inner, z):
                 assert i_value == pytest.approx(e_value, rel=1e-9)
             else:  # integers, or floats converted from equal exact keys
                 assert i_value == e_value, (k, objective, boundary_minima)
+
+
+def test_hull_instances_have_collinear_ring_vertices():
+    # The ring of a lattice hull keeps its collinear points, and they are exactly the hull points.
+    collinear = 0
+    for name, outer, holes, inner, z in HULL_INSTANCES:
+        xy, _, ring_of = po.polygon_points(outer, holes, inner)
+        np.testing.assert_array_equal(ring_of >= 0, oracle.hull_mask(xy))
+        pts, m = oracle.exact_points(outer), len(outer)
+        collinear += any(oracle._orient_exact(pts[q - 1], pts[q], pts[(q + 1) % m]) == 0
+                         for q in range(m))
+    assert collinear >= 2
+
+
+@pytest.mark.parametrize("name,outer,holes,inner,z", INSTANCES + HULL_INSTANCES,
+                         ids=IDS + HULL_IDS)
+def test_new_objectives_ilp_equals_enumeration(name, outer, holes, inner, z):
+    # max_degree and the pair objectives: the ILP's linearisations against the best key over all
+    # triangulations; convex_edges also with 0/1 heights (many coplanar, so non-convex, pairs).
+    xy, edges, ring_of = po.polygon_points(outer, holes, inner)
+    ties = np.random.default_rng(len(xy)).integers(0, 2, size=len(xy)).astype(np.float64)
+    runs = [(objective, z) for objective in NEW_OBJECTIVES] + [("convex_edges", ties)]
+    for k in range(5):
+        for objective, heights in runs:
+            e_value, e_tris = po.enumerate_polygon_optimum(outer, holes, inner, heights, k,
+                                                           objective)
+            i_value, i_tris = po.polygon_ilp_optimum(outer, holes, inner, heights, k, objective)
+            assert (e_value is None) == (i_value is None), (k, objective, e_value, i_value)
+            if e_value is None:
+                assert e_tris is None and i_tris is None
+                continue
+            keys = []
+            for value, tris in ((e_value, e_tris), (i_value, i_tris)):
+                po.check_polygon_triangulation(xy, edges, tris, k=k)
+                assert po.polygon_objective_value(xy, heights, tris, objective,
+                                                  ring_of >= 0) == value
+                keys.append(po.polygon_objective_key(xy, heights, tris, objective, ring_of >= 0))
+            assert keys[0] == keys[1] and i_value == e_value, (k, objective, keys)
+            if objective != "area_ratio":
+                assert type(i_value) is int and type(e_value) is int
+
+
+def _recount(xy, z, triangles):
+    """(largest degree, convex interior edges, largest adjacent area ratio), written apart from
+    the oracle: Fractions of the floats, degrees from the set of undirected edges, convexity as
+    the opposite vertex above the plane's height there (barycentric interpolation)."""
+    F = [(Fraction(float(x)), Fraction(float(y))) for x, y in np.asarray(xy).tolist()]
+    Z = [Fraction(float(h)) for h in z]
+    tris = [tuple(int(v) for v in t) for t in np.asarray(triangles).tolist()]
+
+    def area2(a, b, c):
+        return ((F[b][0] - F[a][0]) * (F[c][1] - F[a][1])
+                - (F[b][1] - F[a][1]) * (F[c][0] - F[a][0]))
+
+    undirected = {frozenset(e) for a, b, c in tris for e in ((a, b), (b, c), (c, a))}
+    degree = Counter(v for e in undirected for v in e)
+    owner = {(t[i], t[(i + 1) % 3]): t for t in tris for i in range(3)}
+    convex, worst = 0, Fraction(1)
+    for (x, y), t in owner.items():
+        if x > y or (y, x) not in owner:
+            continue
+        u = owner[(y, x)]
+        (w,) = set(t) - {x, y}
+        (a,) = set(u) - {x, y}
+        whole = area2(x, y, w)
+        plane = (area2(a, y, w) * Z[x] + area2(x, a, w) * Z[y] + area2(x, y, a) * Z[w]) / whole
+        convex += Z[a] > plane
+        r = Fraction(abs(area2(*t))) / abs(area2(*u))
+        worst = max(worst, r, 1 / r)
+    return max(degree.values()), convex, worst
+
+
+def test_new_objective_keys_recounted_independently():
+    checked = 0
+    for name, outer, holes, inner, z in INSTANCES[::3] + HULL_INSTANCES[::2]:
+        xy, _, ring_of = po.polygon_points(outer, holes, inner)
+        ties = np.random.default_rng(len(xy)).integers(0, 2, size=len(xy)).astype(np.float64)
+        for tris in itertools.islice(po.enumerate_polygon_triangulations(outer, holes, inner, 3),
+                                     60):
+            for heights in (z, ties):
+                degree, convex, ratio = _recount(xy, heights, tris)
+                keys = [po.polygon_objective_key(xy, heights, tris, objective, ring_of >= 0)
+                        for objective in NEW_OBJECTIVES]
+                assert keys == [degree, -convex, ratio], name
+                assert po.polygon_objective_value(xy, heights, tris, "area_ratio",
+                                                  ring_of >= 0) == float(ratio)
+            checked += 1
+    assert checked > 200
+
+
+def test_new_objectives_by_hand():
+    canon = oracle.canonical_triangles
+
+    def values(outer, holes, inner, z, tris, objective):
+        xy, _, ring_of = po.polygon_points(outer, holes, inner)
+        return po.polygon_objective_value(xy, z, tris, objective, ring_of >= 0)
+
+    def optimum(outer, holes, inner, z, k, objective):
+        i_value, i_tris = po.polygon_ilp_optimum(outer, holes, inner, z, k, objective)
+        e_value, _ = po.enumerate_polygon_optimum(outer, holes, inner, z, k, objective)
+        assert i_value == e_value
+        return i_value, oracle.canonical_triangles(i_tris)
+
+    # Unit square 0 (0,0) 1 (1,0) 2 (1,1) 3 (0,1): cocircular, so both diagonals have order 0.
+    sq = np.array([(0, 0), (1, 0), (1, 1), (0, 1)], dtype=np.float64)
+    d02, d13 = [(0, 1, 2), (0, 2, 3)], [(0, 1, 3), (1, 2, 3)]
+    z = np.array([0, 1, 0, 1], dtype=np.float64)
+    # Diagonal 0-2: the plane through 0 (0,0,0), 2 (1,1,0), 3 (0,1,1) is z = y - x, -1 at
+    # 1 (1,0), below its height 1: convex. Diagonal 1-3: the plane through 1 (1,0,1),
+    # 3 (0,1,1), 0 (0,0,0) is z = x + y, 2 at 2 (1,1), above its height 0: not convex.
+    assert values(sq, [], [], z, d02, "convex_edges") == 1
+    assert values(sq, [], [], z, d13, "convex_edges") == 0
+    assert optimum(sq, [], [], z, 0, "convex_edges") == (1, canon(d02))
+    # Heights negated: the planes become z = x - y (1 at vertex 1, above -1) and z = -x - y
+    # (-2 at vertex 2, below 0): now only 1-3 is convex.
+    assert optimum(sq, [], [], -z, 0, "convex_edges") == (1, canon(d13))
+    # Flat: four coplanar points, the determinant is 0, not > 0.
+    assert values(sq, [], [], np.zeros(4), d02, "convex_edges") == 0
+    assert optimum(sq, [], [], np.zeros(4), 0, "convex_edges")[0] == 0
+    # Either diagonal: two corners of degree 3 (two sides and the diagonal), equal halves.
+    for tris in (d02, d13):
+        assert values(sq, [], [], z, tris, "max_degree") == 3
+        assert values(sq, [], [], z, tris, "area_ratio") == 1.0
+
+    # The same square doubled with its centre 4 (1,1): the fan is the only triangulation; the
+    # centre has degree 4, each corner 3 (two sides and a spoke); equal triangles, ratio 1. A pit
+    # (centre -1, corners 0): across the spoke 0-4 the plane of (0, 1, 4) is z = -y, -2 at
+    # 3 (0,2), below its height 0, and so on by symmetry: 4 convex spokes. A peak: none.
+    inner = np.array([(1, 1)], dtype=np.float64)
+    fan = [(0, 1, 4), (1, 2, 4), (2, 3, 4), (3, 0, 4)]
+    pit = np.array([0, 0, 0, 0, -1], dtype=np.float64)
+    assert optimum(2 * sq, [], inner, pit, 0, "max_degree") == (4, canon(fan))
+    assert optimum(2 * sq, [], inner, pit, 0, "area_ratio") == (1.0, canon(fan))
+    assert optimum(2 * sq, [], inner, pit, 0, "convex_edges") == (4, canon(fan))
+    assert optimum(2 * sq, [], inner, -pit, 0, "convex_edges") == (0, canon(fan))
+
+    # Kite 0 (0,0) 1 (1,-1) 2 (3,0) 3 (1,1). Diagonal 1-3: areas 1 (0, 1, 3) and 2 (1, 2, 3),
+    # ratio 2; it is the Delaunay edge (the circle of 0, 1, 3 has centre (1,0), radius 1, and 2
+    # is at distance 2; the circle of 1, 2, 3 has centre (7/4, 0), r^2 = 25/16, and 0 is at
+    # 49/16). Diagonal 0-2: areas 3/2 and 3/2, ratio 1, but (0, 1, 2) has 3 in its circle
+    # (centre (3/2, 1/2), r^2 = 5/2, 3 at 1/2): order 1.
+    kite = np.array([(0, 0), (1, -1), (3, 0), (1, 1)], dtype=np.float64)
+    zk = np.zeros(4)
+    assert values(kite, [], [], zk, [(0, 1, 3), (1, 2, 3)], "area_ratio") == 2.0
+    assert values(kite, [], [], zk, [(0, 1, 2), (0, 2, 3)], "area_ratio") == 1.0
+    assert optimum(kite, [], [], zk, 0, "area_ratio") == (2.0, canon([(0, 1, 3), (1, 2, 3)]))
+    assert optimum(kite, [], [], zk, 1, "area_ratio") == (1.0, canon([(0, 1, 2), (0, 2, 3)]))
+    for q in range(8):  # the same kite from every start vertex, both orientations
+        ring = np.roll(kite, q, axis=0)[::1 if q < 4 else -1]
+        assert optimum(ring, [], [], zk, 0, "area_ratio")[0] == 2.0
+        assert optimum(ring, [], [], zk, 1, "area_ratio")[0] == 1.0
+    # Ratios are exact: with 1 moved to (1, -1 - 2^-40) the 0-2 halves have areas
+    # 3 (1 + 2^-40) / 2 and 3 / 2, ratio exactly 1 + 2^-40.
+    kite2 = kite.copy()
+    kite2[1, 1] -= 2.0 ** -40
+    key = po.polygon_objective_key(kite2, zk, [(0, 1, 2), (0, 2, 3)], "area_ratio",
+                                   np.ones(4, dtype=bool))
+    assert key == 1 + Fraction(1, 2 ** 40)
+
+    # A single triangle has no interior edge: degree 2, no convex edge, ratio 1.
+    tri = np.array([(0, 0), (2, 0), (0, 1)], dtype=np.float64)
+    for objective, expected in (("max_degree", 2), ("convex_edges", 0), ("area_ratio", 1.0)):
+        assert optimum(tri, [], [], np.arange(3.0), 0, objective) == (expected,
+                                                                       canon([(0, 1, 2)]))
+
+    # Square 4 x 4 with the square hole (1,1)-(3,3): 4 trapezoids, each cut by a diagonal
+    # (16 triangulations). Each vertex has degree 3 (two ring sides and a trapezoid side) plus
+    # its diagonals; a vertex takes two diagonals unless all four trapezoids turn the same way,
+    # so the least largest degree is 4, reached by exactly 2 triangulations, else 5.
+    outer = np.array([(0, 0), (4, 0), (4, 4), (0, 4)], dtype=np.float64)
+    hole = [np.array([(1, 1), (3, 1), (3, 3), (1, 3)], dtype=np.float64)]
+    found = list(po.enumerate_polygon_triangulations(outer, hole, [], 9))
+    zh = np.array([0, 0, 0, 0, -1, -1, -1, -1], dtype=np.float64)
+    degrees = [values(outer, hole, [], zh, t, "max_degree") for t in found]
+    assert len(found) == 16 and sorted(degrees) == [4, 4] + [5] * 14
+    assert optimum(outer, hole, [], zh, 9, "max_degree")[0] == 4
+    # Each trapezoid has areas 2 (on the outer side) and 1 (on the hole side): ratio 2 inside it,
+    # and at most 2 across the trapezoid sides.
+    assert {values(outer, hole, [], zh, t, "area_ratio") for t in found} == {2.0}
+    # A pit (hole ring at -1): each trapezoid is planar (the bottom one lies in z = -y), so its
+    # diagonal is not convex, and the 4 trapezoid sides are convex creases (the surface is the
+    # maximum of the 4 planes). A plateau (+1): the minimum of the planes, nothing convex.
+    assert {values(outer, hole, [], zh, t, "convex_edges") for t in found} == {4}
+    assert {values(outer, hole, [], -zh, t, "convex_edges") for t in found} == {0}
+    assert optimum(outer, hole, [], zh, 9, "convex_edges")[0] == 4
 
 
 def test_every_triangulation_is_valid_and_counted_once():
@@ -187,6 +408,9 @@ def test_orientation_is_normalised():
         b = po.polygon_ilp_optimum(r_outer, r_holes, inner, z[perm], 3, objective,
                                    boundary_minima)[0]
         assert a == pytest.approx(b, rel=1e-12)
+    for objective in NEW_OBJECTIVES:  # exact: none depends on the index order
+        a = po.polygon_ilp_optimum(outer, holes, inner, z, 3, objective)[0]
+        assert a == po.polygon_ilp_optimum(r_outer, r_holes, inner, z[perm], 3, objective)[0]
 
 
 def test_convex_polygon_matches_point_set_oracle():
@@ -371,3 +595,11 @@ def test_terrain_medium_k_only_improves():
             assert value >= base
         else:
             assert value <= base + 1e-9 * abs(base)
+    # The new objectives on the same polygon (convex_edges only to s + 1: at s + 2 HiGHS takes
+    # seconds); larger k only improves.
+    for objective, step in (("max_degree", 2), ("area_ratio", 2), ("convex_edges", 1)):
+        base, _ = po.polygon_ilp_optimum(outer, holes, inner, z, s, objective)
+        value, tris = po.polygon_ilp_optimum(outer, holes, inner, z, s + step, objective,
+                                             time_limit=20)
+        po.check_polygon_triangulation(xy, edges, tris, k=s + step)
+        assert (value >= base) if objective == "convex_edges" else (value <= base)

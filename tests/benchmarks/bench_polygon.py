@@ -14,8 +14,8 @@ from an edge made a 1e4 instance need k = 10, at 0.01 h_b k = 44). z everywhere 
 bench_orderk's synthetic terrain sin 6u + sin(9v + 1) + 0.5 sin 23(u + v) + 0.05 N(0, 1), with
 (u, v) the bounding box scaled to the unit square.
 
-Per size N (``--sizes``, default 1e3, 1e4, 1e5) and objective (every one in core.OBJECTIVES the
-polygon API accepts): ``polygon_tin`` and ``orderk`` on the same 2N points (the ring vertices and
+Per size N (``--sizes``, default 1e3, 1e4, 1e5) and objective (``--objectives``, default the
+decomposable ones 0-4): ``polygon_tin`` and ``orderk`` on the same 2N points (the ring vertices and
 the points inside, same order, same z), in this process, each the best wall of up to ``--repeat``
 runs (fewer, but 2, once 20 s are spent); the native stages from ``report.stats``; the peak RSS of
 each measurement's first run (VmHWM, reset before it through /proc/self/clear_refs); ratio =
@@ -26,9 +26,16 @@ a problem: exit 1). Then (not with --quick) the feasibility lines: the smallest 
 (``smallest_order``), and whether order k is feasible with one extra point delta h_b inside an edge
 at a concave vertex (``has_triangulation``, in a child process), delta = 0.5, 0.1, 0.05, 0.03.
 
-``--quick``: N = 1e4 only, one repetition, no feasibility lines, nothing appended unless
+Objectives 5-7 (most convex edges, smallest largest adjacent area ratio, smallest largest vertex
+degree): the ring_only lines time their dynamic programs (Theorems 2 and 4) on the wavy star
+without points inside against least length on the same polygon; the coupled_program lines time
+the integer program on uniform point sets (1e3, 3e3, 1e4 points, k = 1 and 3) against the
+least-length run on the same points.
+
+``--quick``: N = 1e4 only (coupled program: 1e3 points, k = 1), one repetition, no feasibility
+lines, nothing appended unless
 ``--jsonl``. Otherwise one JSON object per measurement is appended to docs/benchmarks/polygon.jsonl
-(section sweep | feasibility | near_boundary, dataset, n, k, objective, wall_s, ratio, baseline,
+(section sweep | ring_only | coupled_program | feasibility | near_boundary, dataset, n, k, objective, wall_s, ratio, baseline,
 peak_rss_mib, details, run_id, host information).
 
 Usage: /usr/bin/python3 tests/benchmarks/bench_polygon.py [--quick] [--sizes 1000,10000,100000]
@@ -58,6 +65,7 @@ PLUGINS = REPO / "build" / "plugins"
 JSONL = REPO / "docs" / "benchmarks" / "polygon.jsonl"
 MIB = 1024.0 * 1024.0
 REPEAT_BUDGET_S = 20.0
+COUPLED = (5, 6, 7)  # most convex edges, smallest largest area ratio, smallest largest degree
 Z_FORMULA = "sin(6u)+sin(9v+1)+0.5sin(23(u+v))+0.05N(0,1), (u,v) = bbox scaled to [0,1]^2"
 STAGES = ("seconds_delaunay", "seconds_candidates", "seconds_subdivision", "seconds_optimize")
 
@@ -281,6 +289,68 @@ class Bench:
             with open(self.jsonl, "a") as f:
                 f.write(json.dumps(rec) + "\n")
 
+    # -- objectives 5-7 --------------------------------------------------------------------------
+
+    def ring_only(self, sizes):
+        """Theorems 2 and 4: the wavy star without points inside, objectives 5-7 against the
+        length program (Theorem 1) on the same polygon."""
+        core, args = self.core, self.args
+        repeat = args.repeat or (1 if args.quick else 3)
+        print(f"\n== ring only (no points inside), k = {args.k}: the dynamic programs of "
+              "objectives 5-7 against least length on the same polygon ==", flush=True)
+        for n in sizes:
+            ring, _, vz, _, _ = make_instance(n, n, args.margin, args.seed)  # the sweep's ring
+            polygon = core.prepare_polygon(ring, vertex_z=vz)
+            base = measure(lambda: core.polygon_tin(polygon, args.k, core.OBJECTIVE_LENGTH,
+                                                    smallest=False), repeat)
+            for objective in COUPLED:
+                run = measure(lambda: core.polygon_tin(polygon, args.k, objective,
+                                                       smallest=False), repeat)
+                r = run["tin"].report
+                self.check(n, core.OBJECTIVES[objective], polygon, run["tin"])
+                print(f"  N={n:<7d} {short(core.OBJECTIVES[objective]):8} {run['wall']:7.2f} s, "
+                      f"length {base['wall']:6.2f} s: x{run['wall'] / base['wall']:.2f}; value "
+                      f"{fmt(r.value)}; peak {run['peak_mib'] or 0:.0f} MiB", flush=True)
+                self.record(dict(section="ring_only", dataset="wavy_star", n_boundary=n,
+                                 n_inside=0, n=n, k=args.k, objective=objective,
+                                 objective_name=core.OBJECTIVES[objective],
+                                 wall_s=round(run["wall"], 4),
+                                 ratio=round(run["wall"] / base["wall"], 2),
+                                 baseline="polygon_tin_length", baseline_wall_s=round(base["wall"], 4),
+                                 peak_rss_mib=round(run["peak_mib"], 1) if run["peak_mib"] else None,
+                                 value=r.value, optimal=r.optimal, stats=stats_dict(r.stats)))
+
+    def coupled_program(self, sizes=(1_000, 3_000, 10_000), ks=(1, 3)):
+        """Objectives 5-7 on point sets: one integer program over all order-k triangles, against
+        the least-length run (dynamic programs) on the same points."""
+        core, args = self.core, self.args
+        print("\n== point sets, objectives 5-7 by the integer program, against least length "
+              "on the same points (uniform, the synthetic terrain) ==", flush=True)
+        for n in sizes:
+            rng = np.random.default_rng([args.seed, n])
+            xy = rng.random((n, 2))
+            z = terrain(xy, rng)
+            points = core.prepare_points(xy, z)
+            for k in ks:
+                base = measure(lambda: core.orderk(points, k=k, objective=core.OBJECTIVE_LENGTH), 1)
+                for objective in COUPLED:
+                    run = measure(lambda: core.orderk(points, k=k, objective=objective,
+                                                      time_limit=args.time_limit), 1)
+                    r = run["tin"].report
+                    size = r.faces[0]["candidate_triangles"] if r.faces else None
+                    print(f"  n={n:<6d} k={k} {short(core.OBJECTIVES[objective]):8} "
+                          f"{run['wall']:7.2f} s (length {base['wall']:5.2f} s), {size} order-k "
+                          f"triangles, value {fmt(r.value)} (Delaunay {fmt(r.delaunay_value)}), "
+                          f"{'OPTIMAL' if r.optimal else 'not proven optimal'}", flush=True)
+                    self.record(dict(section="coupled_program", dataset="uniform", n=n, k=k,
+                                     objective=objective, objective_name=core.OBJECTIVES[objective],
+                                     wall_s=round(run["wall"], 4),
+                                     ratio=round(run["wall"] / base["wall"], 2),
+                                     baseline="orderk_length", baseline_wall_s=round(base["wall"], 4),
+                                     peak_rss_mib=round(run["peak_mib"], 1) if run["peak_mib"] else None,
+                                     value=r.value, delaunay_value=r.delaunay_value,
+                                     optimal=r.optimal, candidate_triangles=size))
+
     # -- feasibility: the smallest k, and why the margin -----------------------------------------
 
     def feasibility(self, sizes, near_n=10_000):
@@ -340,7 +410,7 @@ class Bench:
         core, args = self.core, self.args
         sizes = self.sizes()
         objectives = ([int(j) for j in args.objectives.split(",")] if args.objectives
-                      else list(range(len(core.OBJECTIVES))))
+                      else list(range(core.OBJECTIVE_CONVEX_EDGES)))
         repeat = args.repeat or (1 if args.quick else 3)
         print(f"\n== polygon_tin vs orderk on the same points, k = {args.k}, best of up to "
               f"{repeat} (fewer, but 2, once {REPEAT_BUDGET_S:.0f} s are spent), time_limit "
@@ -481,7 +551,9 @@ def rounded(info):
 def short(name):
     return {"fewest local minima": "minima", "least total edge length": "length",
             "largest smallest angle": "angle", "smallest largest triangle area": "area",
-            "shortest longest edge": "edge"}.get(name, name[:6])
+            "shortest longest edge": "edge", "most convex edges": "convex",
+            "smallest largest area ratio of adjacent triangles": "ratio",
+            "smallest largest vertex degree": "degree"}.get(name, name[:6])
 
 
 def fmt(value):
@@ -518,6 +590,8 @@ def main():
               flush=True)
         bench.sweep()
         bench.summary()
+        bench.ring_only(bench.sizes())
+        bench.coupled_program(*(((1_000,), (1,)) if args.quick else ()))
         if not args.quick:  # last: an infeasible polygon takes the native code's rarer paths
             bench.feasibility(bench.sizes())
     finally:
