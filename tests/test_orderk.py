@@ -159,12 +159,14 @@ def test_bad_parameters_and_cancel():
     with pytest.raises(InputError):
         orderk(xy, np.zeros(50), k=-1)
     with pytest.raises(InputError):
-        orderk(xy, np.zeros(50), objective=7)
+        orderk(xy, np.zeros(50), objective=8)
     with pytest.raises(InputError):
         orderk(xy, np.zeros(50), time_limit=0)
     big = np.random.default_rng(1).random((200000, 2))
     with pytest.raises(CanceledError):
         orderk(big, np.zeros(len(big)), k=3, is_canceled=lambda: True)
+    with pytest.raises(CanceledError):  # the coupled objectives: before the integer program
+        orderk(big, np.zeros(len(big)), k=3, objective=7, is_canceled=lambda: True)
 
 
 def test_faces_not_solved_exactly_keep_a_valid_tin_and_say_so(monkeypatch):
