@@ -22,7 +22,7 @@ neither). PNGs are palette-quantized to stay under 150 KB.
 Uses the plugin staged in build/plugins (``make build``).
 
 Usage: /usr/bin/python3 tests/benchmarks/polygon_pictures.py [--k 3] [--polygons volcano,kinzel]
-       [--out docs/images] [--dpi 90]
+       [--out docs/images] [--dpi 90] [--objectives 5,6,7]
 """
 import argparse
 import io
@@ -41,7 +41,9 @@ IMAGES = REPO / "docs" / "images"
 MAX_BYTES = 150 * 1024
 SLUGS = {"fewest local minima": "minima", "least total edge length": "length",
          "largest smallest angle": "angle", "smallest largest triangle area": "area",
-         "shortest longest edge": "edge"}
+         "shortest longest edge": "edge", "most convex edges": "convex",
+         "smallest largest area ratio of adjacent triangles": "ratio",
+         "smallest largest vertex degree": "degree"}
 
 
 def import_core():
@@ -196,6 +198,7 @@ def main():
     parser.add_argument("--out", default=str(IMAGES))
     parser.add_argument("--dpi", type=int, default=90)
     parser.add_argument("--time-limit", type=float, default=60.0)
+    parser.add_argument("--objectives", help="comma-separated OBJECTIVE values (default: all)")
     args = parser.parse_args()
 
     import matplotlib
@@ -213,7 +216,9 @@ def main():
               f"{ring_count(polygon)} ring(s), {n - nb} points inside; smallest order "
               f"with a triangulation {k0}, pictures at k = {k}", flush=True)
         z_range = (float(polygon.z.min()), float(polygon.z.max()))
-        for objective in range(len(core.OBJECTIVES)):
+        objectives = ([int(j) for j in args.objectives.split(",")] if args.objectives
+                      else range(len(core.OBJECTIVES)))
+        for objective in objectives:
             label = core.OBJECTIVES[objective]
             slug = SLUGS.get(label, label.split()[-1])
             t0 = time.perf_counter()
