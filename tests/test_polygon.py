@@ -213,12 +213,13 @@ def test_pair_objectives_match_enumeration():
     rng = np.random.default_rng(21)
     checked = 0
     for trial in range(14):
-        outer = (po.random_simple_polygon(rng, 6 + trial % 5, radius=(0.3, 1.0)) if trial % 3
+        outer = (po.collinear_run_polygon(rng) if trial % 4 == 3 else
+                 po.random_simple_polygon(rng, 6 + trial % 5, radius=(0.3, 1.0)) if trial % 3
                  else po.convex_polygon(rng, 6 + trial % 4))
         xy, _, _ = po.polygon_points(outer)
         z = rng.integers(0, 4, size=len(xy)).astype(float) if trial % 2 else rng.random(len(xy))
         polygon = core.prepare_polygon(outer, vertex_z=z)
-        for k in (0, 1, 3, 6):
+        for k in (0, 1, 2, 3, 4, 5, 6):
             all_t = list(po.enumerate_polygon_triangulations(outer, [], [], k))
             if not all_t:
                 with pytest.raises(core.NoTriangulationError):
@@ -253,10 +254,11 @@ def test_max_degree_matches_enumeration():
     for trial in range(30):
         m = 5 + trial % 8
         outer = (po.comb_polygon(rng, 2 + trial % 2) if trial % 5 == 4 else
+                 po.collinear_run_polygon(rng) if trial % 5 == 3 else
                  po.random_simple_polygon(rng, m) if trial % 3 else po.convex_polygon(rng, m))
         polygon = core.prepare_polygon(outer)
         n = len(polygon.z)
-        for k in (0, 1, 2, 5, 9):
+        for k in (0, 1, 2, 3, 4, 5, 9):
             all_t = list(po.enumerate_polygon_triangulations(outer, [], [], k))
             if not all_t:
                 with pytest.raises(core.NoTriangulationError):
@@ -268,7 +270,7 @@ def test_max_degree_matches_enumeration():
             po.check_polygon_triangulation(polygon.xy, polygon.boundary, tin.triangles, k)
             degrees.add(best)
             checked += 1
-    assert checked > 100 and len(degrees) >= 4
+    assert checked > 150 and len(degrees) >= 4
 
 
 def _height(xy):
@@ -291,13 +293,16 @@ def test_coupled_objectives_with_points_inside_match_enumeration():
         if trial % 4 == 3:
             outer, holes = po.polygon_with_hole(rng)
             inner = po.points_inside(rng, outer, holes, count=trial % 2)
+        elif trial % 4 == 2:
+            outer, holes = po.collinear_run_polygon(rng), []
+            inner = po.points_inside(rng, outer, count=1 + trial % 2)
         else:
             outer, holes = po.random_simple_polygon(rng, 5 + trial % 3), []
             inner = po.points_inside(rng, outer, count=1 + trial % 3)
         xy, _, _ = po.polygon_points(outer, holes, inner)
         polygon = core.prepare_polygon(outer, holes, inner, _height(inner) if len(inner) else None,
                                        vertex_z=_height(np.concatenate([outer, *holes])))
-        for k in (0, 1, 3):
+        for k in range(6):
             all_t = list(po.enumerate_polygon_triangulations(outer, holes, inner, k))
             for objective in (5, 6, 7):
                 if not all_t:
@@ -312,7 +317,7 @@ def test_coupled_objectives_with_points_inside_match_enumeration():
                 assert tin.report.exact_fallback_faces == 1 and tin.report.optimal
                 assert tin.report.value == pytest.approx(float(abs(best)), rel=1e-12)
                 checked += 1
-    assert checked > 90
+    assert checked > 150
 
 
 def test_coupled_objectives_match_the_oracle_program():
