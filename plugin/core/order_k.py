@@ -121,12 +121,7 @@ def orderk(points, z=None, k=2, objective=OBJECTIVE_MINIMA, hull_minima=False, t
     result = _call_native(
         lambda xy, p, c: _native.orderk(xy, rank, k, objective, bool(hull_minima), p, c),
         points.xy, progress=native_progress, is_canceled=is_canceled)
-    report = OrderKReport(k=k, objective=objective, hull_minima=bool(hull_minima))
-    sizes, components = result["region_triangles"], result["region_components"]
-    report.num_polygons = len(sizes)
-    report.max_polygon_triangles = int(sizes.max()) if len(sizes) else 0
-    report.max_polygon_components = int(components.max()) if len(components) else 0
-    report.stats = dict(result["stats"])
+    report = _structure_report(result, k, objective, hull_minima)
 
     pieces = [result["triangles"]]
     faces = result["hard_faces"]
@@ -190,6 +185,17 @@ def orderk(points, z=None, k=2, objective=OBJECTIVE_MINIMA, hull_minima=False, t
     return tin
 
 
+def _structure_report(result, k, objective, hull_minima):
+    """A report with the native run's regions and counts."""
+    report = OrderKReport(k=k, objective=objective, hull_minima=bool(hull_minima))
+    sizes, components = result["region_triangles"], result["region_components"]
+    report.num_polygons = len(sizes)
+    report.max_polygon_triangles = int(sizes.max()) if len(sizes) else 0
+    report.max_polygon_components = int(components.max()) if len(components) else 0
+    report.stats = dict(result["stats"])
+    return report
+
+
 def _orderk_coupled(points, k, objective, hull_minima, time_limit, progress, is_canceled, log,
                     start):
     """Objectives 5-7 on a point set: the order-k structure natively, then one integer program
@@ -204,12 +210,7 @@ def _orderk_coupled(points, k, objective, hull_minima, time_limit, progress, is_
     alive = structure["candidate_alive"].astype(bool)
     domain = {"triangles": structure["candidate_triangles"][alive],
               "fixed_sides": structure["fixed_sides"]}
-    report = OrderKReport(k=k, objective=objective, hull_minima=bool(hull_minima))
-    sizes, components = structure["region_triangles"], structure["region_components"]
-    report.num_polygons = len(sizes)
-    report.max_polygon_triangles = int(sizes.max()) if len(sizes) else 0
-    report.max_polygon_components = int(components.max()) if len(components) else 0
-    report.stats = dict(structure["stats"])
+    report = _structure_report(structure, k, objective, hull_minima)
     delaunay = Tin(points, *_call_native(_native.delaunay, points.xy, is_canceled=is_canceled))
     size = len(domain["triangles"])
     if size > MAX_INTEGER_PROGRAM_TRIANGLES:
@@ -225,11 +226,11 @@ def _orderk_coupled(points, k, objective, hull_minima, time_limit, progress, is_
         message += "; kept the Delaunay TIN"
     report.exact_fallback_faces = 1
     report.optimal = optimal
-    report.faces.append({"regions": list(range(len(sizes))), "delaunay_triangles":
+    report.faces.append({"regions": list(range(report.num_polygons)), "delaunay_triangles":
                          len(delaunay.triangles), "candidate_triangles": size,
                          "optimal": optimal, "message": message})
     if log is not None:
-        log(f"all {len(sizes)} regions together ({size} order-k triangles): {message}")
+        log(f"all {report.num_polygons} regions together ({size} order-k triangles): {message}")
     tin = Tin(points, triangles, optimal=optimal, progress=progress, is_canceled=is_canceled)
     tin.on_hull = delaunay.on_hull
     report.value = measure(tin, objective, hull_minima)
