@@ -71,6 +71,20 @@ when every polygon was solved to proven optimality.</p>
 """
 
 
+def add_order_k_parameters(algorithm, hull_label, time_label):
+    """K, OBJECTIVE, HULL_MINIMA and TIME_LIMIT (shared with polygontin)."""
+    algorithm.addParameter(QgsProcessingParameterNumber(
+        K, "Order K (points allowed inside a triangle's circumcircle)",
+        QgsProcessingParameterNumber.Integer, defaultValue=2, minValue=0))
+    algorithm.addParameter(QgsProcessingParameterEnum(
+        OBJECTIVE, "Objective", options=list(OBJECTIVE_OPTIONS), defaultValue=0))
+    algorithm.addParameter(QgsProcessingParameterBoolean(HULL_MINIMA, hull_label,
+                                                         defaultValue=False))
+    algorithm.addParameter(QgsProcessingParameterNumber(
+        TIME_LIMIT, time_label, QgsProcessingParameterNumber.Double, defaultValue=600.0,
+        minValue=0.001))
+
+
 class OrderKTinAlgorithm(PointTinAlgorithm):
     """Optimal order-k TIN: the common point parameters and outputs around ``core.orderk``."""
 
@@ -79,16 +93,8 @@ class OrderKTinAlgorithm(PointTinAlgorithm):
     HELP = HELP
 
     def initExtraParameters(self):  # noqa: N802
-        self.addParameter(QgsProcessingParameterNumber(
-            K, "Order K (points allowed inside a triangle's circumcircle)",
-            QgsProcessingParameterNumber.Integer, defaultValue=2, minValue=0))
-        self.addParameter(QgsProcessingParameterEnum(
-            OBJECTIVE, "Objective", options=list(OBJECTIVE_OPTIONS), defaultValue=0))
-        self.addParameter(QgsProcessingParameterBoolean(
-            HULL_MINIMA, "Count convex hull vertices as local minima", defaultValue=False))
-        self.addParameter(QgsProcessingParameterNumber(
-            TIME_LIMIT, "Time limit for the exact fallback (seconds)",
-            QgsProcessingParameterNumber.Double, defaultValue=600.0, minValue=0.001))
+        add_order_k_parameters(self, "Count convex hull vertices as local minima",
+                               "Time limit for the exact fallback (seconds)")
 
     def initExtraOutputs(self):  # noqa: N802
         for name, description, cls in EXTRA_OUTPUTS:

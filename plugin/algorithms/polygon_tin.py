@@ -3,15 +3,15 @@ import os
 
 import numpy as np
 from qgis.core import (QgsProcessing, QgsProcessingException, QgsProcessingOutputNumber,
-                       QgsProcessingParameterBoolean, QgsProcessingParameterEnum,
-                       QgsProcessingParameterFeatureSource, QgsProcessingParameterField,
-                       QgsProcessingParameterFileDestination, QgsProcessingParameterNumber,
+                       QgsProcessingParameterEnum, QgsProcessingParameterFeatureSource,
+                       QgsProcessingParameterField, QgsProcessingParameterFileDestination,
                        QgsWkbTypes)
 
 from .common import (DUPLICATE_OPTIONS, DUPLICATES, HELP_DEFINITIONS, HELP_OUTPUTS, INPUT,
                      OUTPUT, OUTPUT_EDGES, OUTPUT_MESH, OUTPUT_VERTICES, TinAlgorithmBase,
                      Z_FIELD, callbacks, check_canceled, core, measure, sub_feedback)
-from .orderk_tin import HULL_MINIMA, K, OBJECTIVE, OBJECTIVE_OPTIONS, TIME_LIMIT
+from .orderk_tin import (HULL_MINIMA, K, OBJECTIVE, OBJECTIVE_OPTIONS, TIME_LIMIT,
+                         add_order_k_parameters)
 from ..io import qgis_io
 
 POLYGON = "POLYGON"
@@ -85,16 +85,8 @@ class PolygonTinAlgorithm(TinAlgorithmBase):
             type=QgsProcessingParameterField.Numeric, optional=True))
         self.addParameter(QgsProcessingParameterEnum(
             DUPLICATES, "Duplicate x,y points", options=list(DUPLICATE_OPTIONS), defaultValue=0))
-        self.addParameter(QgsProcessingParameterNumber(
-            K, "Order K (points allowed inside a triangle's circumcircle)",
-            QgsProcessingParameterNumber.Integer, defaultValue=2, minValue=0))
-        self.addParameter(QgsProcessingParameterEnum(
-            OBJECTIVE, "Objective", options=list(OBJECTIVE_OPTIONS), defaultValue=0))
-        self.addParameter(QgsProcessingParameterBoolean(
-            HULL_MINIMA, "Count boundary vertices as local minima", defaultValue=False))
-        self.addParameter(QgsProcessingParameterNumber(
-            TIME_LIMIT, "Time limit for the exact fallback (seconds, per polygon)",
-            QgsProcessingParameterNumber.Double, defaultValue=600.0, minValue=0.001))
+        add_order_k_parameters(self, "Count boundary vertices as local minima",
+                               "Time limit for the exact fallback (seconds, per polygon)")
         self.addLayerOutputParameters(self.LAYER_OUTPUT_NAMES, optional={OUTPUT_EDGES, OUTPUT_VERTICES})
         self.addParameter(QgsProcessingParameterFileDestination(
             OUTPUT_MESH, "Mesh", fileFilter="2DM (*.2dm);;UGRID (*.nc)", optional=True,
