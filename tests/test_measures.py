@@ -457,3 +457,28 @@ def test_summary_reports_progress_and_stops_on_cancel():
     fresh = core.delaunay(core.prepare_points(rng.random((200, 2)), rng.random(200)))
     with pytest.raises(core.CanceledError):
         fresh.summary(is_canceled=lambda: True)
+
+
+def _edges_by_numpy(triangles):
+    """Reference: distinct edges (a < b) in the order of their first side, by np.unique."""
+    a = triangles.reshape(-1)
+    b = triangles[:, [1, 2, 0]].reshape(-1)
+    edges = np.stack([np.minimum(a, b), np.maximum(a, b)], axis=1).astype(np.int32)
+    _, first = np.unique(edges[:, 0].astype(np.int64) << 32 | edges[:, 1], return_index=True)
+    return edges[np.sort(first)]
+
+
+def test_edges_of_any_triangles_match_the_numpy_reference():
+    # Any triangle list: repeated triangles and sides, either orientation, isolated ids, and a
+    # fan of 5000 triangles around one vertex (its bucket is sorted, not scanned pairwise).
+    rng = np.random.default_rng(5)
+    for trial in range(30):
+        m, n = int(rng.integers(1, 400)), int(rng.integers(3, 60))
+        tris = np.array([rng.choice(n, size=3, replace=False) for _ in range(m)], dtype=np.int32)
+        if trial % 3 == 0:
+            tris = np.concatenate([tris, tris[::-1][:, [0, 2, 1]]])
+        np.testing.assert_array_equal(measures.edges_from_triangles(tris), _edges_by_numpy(tris))
+    fan = np.array([[0, i, i + 1] for i in range(1, 5001)] + [[0, 1, 2]], dtype=np.int32)
+    got = measures.edges_from_triangles(fan)
+    np.testing.assert_array_equal(got, _edges_by_numpy(fan))
+    assert len(got) == 2 * 5000 + 1

@@ -204,3 +204,38 @@ def test_a_face_the_heuristic_clears_needs_no_integer_program(monkeypatch):
     assert tin.optimal and tin.report.exact_fallback_faces == 1
     assert any("0 is a lower bound" in n for n in notes)
     assert tin.report.value == ko.ilp_optimum(xy, z, 1, "minima")[0]
+
+
+def _face_minima_from_share(rank, face, triangles):
+    """A face's counted minima from its own triangles: tokens no non-fixed edge of them joins
+    to a lower vertex (the definition, for the check below)."""
+    t = np.asarray(triangles, dtype=np.int64).reshape(-1, 3)
+    fixed = {tuple(sorted(e)) for e in face["fixed_sides"].tolist()}
+    lowered = set()
+    for a, b, c in t.tolist():
+        for x, y in ((a, b), (b, c), (c, a)):
+            if tuple(sorted((x, y))) not in fixed:
+                lowered.add(x if rank[x] > rank[y] else y)
+    return sum(1 for v in set(face["tokens"].tolist()) if v not in lowered)
+
+
+@pytest.mark.parametrize("hull_minima", [False, True])
+def test_fallback_value_counts_each_face_from_the_heuristic_tin(hull_minima):
+    # The fallback's per-face count reads the heuristic TIN's minima at the face's tokens; it
+    # must equal the count from the face's own share of the heuristic triangles.
+    import optimal_tin.core.order_k as orderk_module
+    from optimal_tin.core import _native
+    rng = np.random.default_rng(12)
+    faces_seen = 0
+    for trial in range(6):
+        xy = rng.random((1500, 2))
+        z = np.round(rng.random(1500) * (3 if trial % 2 else 1000))
+        rank = orderk_module.vertex_rank(z)
+        k = 3 + trial % 3
+        result = _native.orderk(xy, rank, k, 0, hull_minima)
+        fallback = orderk_module._Fallback(xy, rank, k, 0, hull_minima, result)
+        for face in result["hard_faces"]:
+            share, _ = fallback.triangles(face)
+            assert fallback.value(face) == _face_minima_from_share(rank, face, share)
+            faces_seen += 1
+    assert faces_seen > 20

@@ -157,6 +157,26 @@ void bind_delaunay(py::module_& m) {
       "Undirected edges (E, 2) int32, a < b, one per edge, from a triangulation with half-edges.");
 
   m.def(
+      "unique_edges_of_triangles",
+      [](IndexArray triangles) {
+        if (triangles.ndim() != 2 || triangles.shape(1) != 3)
+          throw py::value_error("triangles must be (m, 3)");
+        for (py::ssize_t i = 0; i < triangles.size(); ++i)
+          if (triangles.data()[i] < 0) throw py::value_error("negative vertex id");
+        std::vector<std::int32_t> edges;
+        {
+          py::gil_scoped_release release;
+          edges = optimaltin::unique_edges_of_triangles(triangles.data(),
+                                                        static_cast<std::size_t>(triangles.shape(0)));
+        }
+        auto count = static_cast<py::ssize_t>(edges.size() / 2);
+        return to_numpy(std::move(edges), {count, 2});
+      },
+      py::arg("triangles"),
+      "Undirected edges (E, 2) int32, a < b, one per distinct edge of any list of triangles, in "
+      "the order of each edge's first side.");
+
+  m.def(
       "convex_hull_mask",
       [](PointArray xy) {
         const auto* points = as_points(xy, "xy");

@@ -129,22 +129,6 @@ def solve_face(xy, rank, face, objective, time_limit):
     return tri[chosen], value, optimal, message
 
 
-def face_minima(rank, face, triangles):
-    """The face's share of the minima objective for a triangulation of it: its counted vertices
-    (``tokens``) that no non-fixed edge of ``triangles`` joins to a lower vertex."""
-    t = np.asarray(triangles, dtype=np.int64).reshape(-1, 3)
-    a, b = t.reshape(-1), t[:, [1, 2, 0]].reshape(-1)
-    keys = np.unique(np.minimum(a, b) * (1 << 32) + np.maximum(a, b))
-    fixed = face["fixed_sides"].astype(np.int64)
-    fixed_keys = np.minimum(fixed[:, 0], fixed[:, 1]) * (1 << 32) + np.maximum(fixed[:, 0],
-                                                                               fixed[:, 1])
-    keys = keys[~np.isin(keys, fixed_keys)]
-    lo, hi = keys >> 32, keys % (1 << 32)
-    lowered = np.zeros(len(rank), dtype=bool)
-    lowered[np.where(rank[lo] > rank[hi], lo, hi)] = True
-    return int(np.count_nonzero(~lowered[np.unique(face["tokens"])]))
-
-
 class TilingSystem:
     """The tiling constraints over candidate triangles ``tri`` (CCW) of a region bounded by
     ``fixed_sides`` (directed, region on the left): 2 rows per edge -- (left, right) sums equal

@@ -9,19 +9,13 @@ import numpy as np
 def edges_from_triangles(triangles, halfedges=None):
     """Undirected edges ``(E, 2)`` int32 with ``edges[:, 0] < edges[:, 1]``.
 
-    With ``halfedges`` (twins, -1 on the hull) this is one native linear pass; otherwise edges
-    are deduplicated (``np.unique``).
+    With ``halfedges`` (twins, -1 on the hull) this is one native linear pass; otherwise the
+    sides are deduplicated natively (any triangles; each edge in the order of its first side).
     """
+    from . import _native
     if halfedges is not None:
-        from . import _native
         return _native.unique_edges(triangles, halfedges)
-    triangles = np.asarray(triangles)
-    a = triangles.reshape(-1)
-    b = triangles[:, [1, 2, 0]].reshape(-1)
-    edges = np.stack([np.minimum(a, b), np.maximum(a, b)], axis=1).astype(np.int32)
-    key = edges[:, 0].astype(np.int64) << 32 | edges[:, 1].astype(np.int64)
-    _, first = np.unique(key, return_index=True)
-    return edges[np.sort(first)]
+    return _native.unique_edges_of_triangles(np.asarray(triangles, dtype=np.int32).reshape(-1, 3))
 
 
 def vertex_degrees(n, edges):

@@ -13,8 +13,8 @@ import numpy as np
 
 from . import _native, coupled_ilp
 from .errors import CanceledError, InputError
-from .face_ilp import face_minima, solve_face
-from .measures import convex_edge_count, largest_area_ratio
+from .face_ilp import solve_face
+from .measures import convex_edge_count, edges_from_triangles, largest_area_ratio, local_minima
 from .points import PointSet, prepare_points
 from .tin import Tin, _call_native
 
@@ -252,7 +252,7 @@ class _Fallback:
 
     def __init__(self, xy, rank, k, objective, hull_minima, result):
         self.args = (xy, rank, k, objective, hull_minima, result)
-        self.by_face = None
+        self.heuristic = self.minima = self.by_face = None
 
     def triangles(self, face):
         xy, rank, k, objective, hull_minima, result = self.args
@@ -263,17 +263,29 @@ class _Fallback:
         return self.by_face[id(face)], "the flip heuristic's triangles"
 
     def value(self, face):
-        """The face's share of the objective with the fallback triangles (None for length)."""
+        """The face's share of the objective with the fallback triangles (None for length): its
+        tokens that are local minima of the heuristic TIN. A token has no fixed lower neighbour
+        and every region that can give it one is in its face, so only the face's triangles
+        decide it."""
         xy, rank, k, objective, hull_minima, result = self.args
         if objective != OBJECTIVE_MINIMA:
             return None
-        return face_minima(rank, face, self.triangles(face)[0])
+        if self.minima is None:
+            triangles, halfedges = self._heuristic()
+            self.minima = local_minima(rank, edges_from_triangles(triangles, halfedges))
+        return int(np.count_nonzero(self.minima[np.unique(face["tokens"])]))
+
+    def _heuristic(self):
+        xy, rank, k, objective, hull_minima, result = self.args
+        if self.heuristic is None:
+            self.heuristic = _native.flip_minima_heuristic(
+                xy, rank, result["dt_triangles"], result["dt_halfedges"], k, bool(hull_minima))
+        return self.heuristic
 
     def _share_out(self):
         xy, rank, k, objective, hull_minima, result = self.args
         faces = result["hard_faces"]
-        heuristic, _ = _native.flip_minima_heuristic(xy, rank, result["dt_triangles"],
-                                                     result["dt_halfedges"], k, bool(hull_minima))
+        heuristic, _ = self._heuristic()
         keys = [_triangle_keys(f["triangles"], len(xy)) for f in faces]
         all_keys = np.concatenate(keys)
         owner = np.repeat(np.arange(len(faces)), [len(k_) for k_ in keys])

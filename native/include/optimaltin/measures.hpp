@@ -25,6 +25,11 @@ bool locally_delaunay(const Point* points, const std::int32_t* triangles,
 std::vector<std::int32_t> unique_edges(const std::int32_t* triangles, const std::int32_t* halfedges,
                                        std::size_t m);
 
+// The same for any list of triangles (no half-edges; edges may repeat any number of times):
+// one (a, b), a < b, per distinct edge, in the order of its first side (triangle t's sides
+// are v0 v1, v1 v2, v2 v0). Linear: the sides are bucketed by their smaller vertex.
+std::vector<std::int32_t> unique_edges_of_triangles(const std::int32_t* triangles, std::size_t m);
+
 // Order of each triangle: the number of points strictly inside its circumcircle (points on the
 // circle do not count); -1 for a degenerate (zero-area) triangle. Either orientation is accepted. Candidates come from a
 // bucket grid searched over a box that encloses the circumcircle with certainty (the centre and
