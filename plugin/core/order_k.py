@@ -81,7 +81,10 @@ def orderk(points, z=None, k=2, objective=OBJECTIVE_MINIMA, hull_minima=False, t
     k : int >= 0, the largest number of points allowed strictly inside a triangle's circumcircle
     objective : OBJECTIVE_MINIMA (fewest local minima), OBJECTIVE_LENGTH (least total length),
         or a bottleneck: OBJECTIVE_MIN_ANGLE (largest smallest angle), OBJECTIVE_MAX_AREA
-        (smallest largest triangle), OBJECTIVE_MAX_EDGE (shortest longest edge)
+        (smallest largest triangle), OBJECTIVE_MAX_EDGE (shortest longest edge); or one solved by
+        a single integer program over all order-k triangles (some thousands of points):
+        OBJECTIVE_CONVEX_EDGES (most convex edges), OBJECTIVE_AREA_RATIO (smallest largest area
+        ratio of adjacent triangles), OBJECTIVE_MAX_DEGREE (smallest largest vertex degree)
     hull_minima : bool, count convex hull vertices as local minima too
     time_limit : float, seconds for all the faces solved by the integer program together
     progress, is_canceled : callables as in ``delaunay``

@@ -34,7 +34,6 @@ from .tin import Tin, _call_native
 MAX_INTEGER_PROGRAM_TRIANGLES = 250_000
 
 
-
 class NoTriangulationError(InputError):
     """The polygon has no order-k triangulation for the K asked; ``smallest_k`` is the least
     order that has one (None when it was not computed)."""
