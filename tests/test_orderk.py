@@ -13,6 +13,7 @@ import pytest
 import oracle
 import orderk_oracle as ko
 from optimal_tin.core import CanceledError, InputError, _native
+from optimal_tin.core import delaunay as core_delaunay
 from optimal_tin.core.order_k import OBJECTIVE_LENGTH, OBJECTIVE_MINIMA, orderk
 
 CASES = (("minima", False), ("minima", True), ("length", False))
@@ -239,3 +240,18 @@ def test_fallback_value_counts_each_face_from_the_heuristic_tin(hull_minima):
             assert fallback.value(face) == _face_minima_from_share(rank, face, share)
             faces_seen += 1
     assert faces_seen > 20
+
+
+def test_coupled_objective_too_large_keeps_the_delaunay_tin_and_says_so(monkeypatch):
+    import optimal_tin.core.order_k as orderk_module
+    monkeypatch.setattr(orderk_module, "MAX_INTEGER_PROGRAM_TRIANGLES", 10)
+    rng = np.random.default_rng(3)
+    xy, z = rng.random((200, 2)), rng.random(200)
+    notes = []
+    tin = orderk(xy, z, k=2, objective=7, log=notes.append)
+    assert not tin.report.optimal and not tin.optimal
+    assert "more than the integer program takes" in tin.report.faces[0]["message"]
+    assert any("kept the Delaunay TIN" in n for n in notes)
+    assert sorted(map(sorted, tin.triangles.tolist())) == \
+        sorted(map(sorted, core_delaunay(xy, z).triangles.tolist()))
+    assert tin.report.value == tin.report.delaunay_value
