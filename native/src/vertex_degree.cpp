@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <limits>
 #include <stdexcept>
+#include <string>
 
 namespace optimaltin {
 namespace {
@@ -57,7 +58,9 @@ class DegreeProgram {
     bound_ = D;
     std::size_t width = static_cast<std::size_t>(D) + 1;
     if (nodes_.order.size() > (std::size_t{1} << 31) / width)
-      throw std::runtime_error("minimum maximum degree: the tables would need more than 8 GiB");
+      throw std::length_error("smallest largest degree: a bound of " + std::to_string(D) +
+                              " needs more than 8 GiB of tables (a vertex of the polygon must "
+                              "have that many edges); lower K");
     table_.assign(nodes_.order.size() * width, kImpossible);
     edge_table_.assign(width, 1);
     edge_table_[0] = kImpossible;
