@@ -64,34 +64,33 @@ std::vector<std::int32_t> unique_edges(const std::int32_t* triangles, const std:
 
 std::vector<std::int32_t> unique_edges_of_triangles(const std::int32_t* triangles, std::size_t m) {
   std::size_t sides = 3 * m;
-  auto lo = [&](std::size_t e) {
-    return std::min(triangles[e], triangles[e % 3 == 2 ? e - 2 : e + 1]);
-  };
-  auto hi = [&](std::size_t e) {
-    return std::max(triangles[e], triangles[e % 3 == 2 ? e - 2 : e + 1]);
-  };
+  std::vector<std::int32_t> lo(sides), hi(sides);
   std::int32_t top = 0;
-  for (std::size_t e = 0; e < sides; ++e) top = std::max(top, triangles[e] + 1);
-  // Sides bucketed by their smaller vertex, in side order within a bucket.
-  std::vector<std::int32_t> start(static_cast<std::size_t>(top) + 1, 0), bucket(sides);
-  for (std::size_t e = 0; e < sides; ++e) ++start[lo(e) + 1];
+  for (std::size_t e = 0; e < sides; ++e) {
+    std::int32_t a = triangles[e], b = triangles[e % 3 == 2 ? e - 2 : e + 1];
+    lo[e] = std::min(a, b), hi[e] = std::max(a, b);
+    top = std::max(top, hi[e] + 1);
+  }
+  // Sides bucketed by their smaller vertex as (larger vertex, side) keys; in a sorted bucket
+  // the first side of each edge starts its run.
+  std::vector<std::int32_t> start(static_cast<std::size_t>(top) + 1, 0);
+  for (std::size_t e = 0; e < sides; ++e) ++start[lo[e] + 1];
   for (std::int32_t v = 0; v < top; ++v) start[v + 1] += start[v];
   std::vector<std::int32_t> fill(start.begin(), start.end() - 1);
-  for (std::size_t e = 0; e < sides; ++e) bucket[fill[lo(e)]++] = static_cast<std::int32_t>(e);
-  // In a bucket sorted by (larger vertex, side), the first side of each edge starts its run.
+  std::vector<std::uint64_t> bucket(sides);
+  for (std::size_t e = 0; e < sides; ++e)
+    bucket[fill[lo[e]]++] = (static_cast<std::uint64_t>(hi[e]) << 32) | e;
   std::vector<std::uint8_t> first(sides, 0);
   for (std::int32_t v = 0; v < top; ++v) {
-    auto* b = bucket.data();
-    std::sort(b + start[v], b + start[v + 1], [&](std::int32_t x, std::int32_t y) {
-      return hi(x) != hi(y) ? hi(x) < hi(y) : x < y;
-    });
+    std::uint64_t* b = bucket.data();
+    std::sort(b + start[v], b + start[v + 1]);
     for (std::int32_t i = start[v]; i < start[v + 1]; ++i)
-      first[b[i]] = i == start[v] || hi(b[i - 1]) != hi(b[i]);
+      first[b[i] & 0xffffffffu] = i == start[v] || (b[i - 1] >> 32) != (b[i] >> 32);
   }
   std::vector<std::int32_t> edges;
   edges.reserve(sides + 6);
   for (std::size_t e = 0; e < sides; ++e)
-    if (first[e]) edges.push_back(lo(e)), edges.push_back(hi(e));
+    if (first[e]) edges.push_back(lo[e]), edges.push_back(hi[e]);
   return edges;
 }
 
