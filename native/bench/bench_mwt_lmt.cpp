@@ -3,8 +3,8 @@
 // each stage and the peak memory; the plain loop also in CPU seconds (all threads) and, with
 // --threads k > 1 (parallel plain loop, Haas §4.4), the number of edges left for the root.
 // Usage: bench_mwt_lmt [--seeds k] [--no-plus] [--threads k]
-//                      [--dist uniform|normal|clustered|grid] n1 n2 ...
-// (default: 1000 10000 100000)
+//                      [--dist uniform|normal|clustered|grid] [--file points.bin] n1 n2 ...
+// (default: 1000 10000 100000; --file: the points of a file, bench_inputs.hpp format, instead)
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -24,7 +24,7 @@ int main(int argc, char** argv) {
   int seeds = 1;
   bool plus = true;
   unsigned threads = 1;
-  std::string dist = "uniform";
+  std::string dist = "uniform", file;
   for (int a = 1; a < argc; ++a) {
     if (!std::strcmp(argv[a], "--seeds") && a + 1 < argc)
       seeds = std::atoi(argv[++a]);
@@ -32,18 +32,22 @@ int main(int argc, char** argv) {
       dist = argv[++a];
     else if (!std::strcmp(argv[a], "--threads") && a + 1 < argc)
       threads = static_cast<unsigned>(std::atoi(argv[++a]));
+    else if (!std::strcmp(argv[a], "--file") && a + 1 < argc)
+      file = argv[++a];
     else if (!std::strcmp(argv[a], "--no-plus"))
       plus = false;
     else
       sizes.push_back(static_cast<std::size_t>(std::atof(argv[a])));
   }
+  std::vector<Point> from_file;
+  if (!file.empty()) from_file = bench::read_points(file), sizes = {from_file.size()}, seeds = 1;
   if (sizes.empty()) sizes = {1000, 10000, 100000};
   std::printf("%9s %4s %11s %10s %10s %10s %10s | %7s %7s %7s %7s %7s %7s %7s | %3s %7s %8s\n",
               "n", "seed", "diamond", "poss.LMT", "poss.LMT+", "cert.LMT", "cert.LMT+", "t_diam",
               "t_half", "t_init", "t_loop", "t_cert", "t_plus", "MiB", "thr", "cpuloop", "root");
   for (std::size_t n : sizes)
     for (int seed = 0; seed < seeds; ++seed) {
-      std::vector<Point> raw = bench::generate(dist, n, 1000 + seed);
+      std::vector<Point> raw = file.empty() ? bench::generate(dist, n, 1000 + seed) : from_file;
       std::vector<std::int32_t> order = hilbert_order(raw.data(), n);
       std::vector<Point> p(n);
       for (std::size_t i = 0; i < n; ++i) p[i] = raw[order[i]];

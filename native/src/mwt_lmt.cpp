@@ -165,6 +165,11 @@ class Lmt {
         ci_[h] = scan_.next(h, static_cast<std::int32_t>(v)), cj_[h] = scan_.jstart(h);
   }
 
+  // LMT+ remembers side-edge searches over lists of this many edges or more: short ones cost
+  // less than the table (on fl3795, from 128 on, LMT+ takes half the time; on pla85900 the
+  // table takes 38 MB).
+  void remember_from(std::uint32_t list_length) { remembered_list_length_ = list_length; }
+
   void loop(bool plus, const Ticker& tick) {
     plus_ = plus;
     const std::uint32_t m = static_cast<std::uint32_t>(g_.num_halfedges());
@@ -197,6 +202,8 @@ class Lmt {
   // Per worker: the certificate search's scratch and the stack of edges to re-check.
   struct Cursor {
     std::uint32_t i, j;
+    std::int8_t supported;  // LMT+: its side edges' test, -1 until made (statuses are fixed
+                            // during one certificate search)
   };
   struct Scratch {
     std::vector<Cursor> inner;
@@ -400,18 +407,19 @@ class Lmt {
           w.inner.clear();
           std::uint32_t i = ii, j = ij;
           for (; scan_.seek(g, t, s, i, j); i = scan_.next(i, t))
-            if (g_.status[i] != kImp && g_.status[j] != kImp) w.inner.push_back({i, j});
+            if (g_.status[i] != kImp && g_.status[j] != kImp) w.inner.push_back({i, j, -1});
           collected = true;
         }
         const std::int32_t u = g_.target[oi];
         int outer_supported = -1;  // LMT+: the left triangle's side edges, tested once
-        for (const Cursor& c : w.inner) {
+        for (Cursor& c : w.inner) {
           if (!locally_minimal(p_[s], p_[t], p_[u], p_[g_.target[c.i]])) continue;
           if (plus_) {
             if (outer_supported < 0)
               outer_supported = supported(oi, t) && supported(g_.twin[oj], s);
             if (!outer_supported) break;
-            if (!supported(g_.twin[c.j], t) || !supported(c.i, s)) continue;
+            if (c.supported < 0) c.supported = supported(g_.twin[c.j], t) && supported(c.i, s);
+            if (!c.supported) continue;
           }
           ii = c.i, ij = c.j;
           return true;
@@ -426,20 +434,75 @@ class Lmt {
 
   // Side edge x = a->b of a certificate triangle with apex c on its right: it is on the hull or
   // some triangle left of x with non-Impossible edges makes a-b locally minimal against c.
-  // Fresh cursors: these searches are not resumable (Haas §4.3).
-  bool supported(std::uint32_t x, std::int32_t c) const {
+  // Not resumable per edge (Haas §4.3: the apex varies), but per (x, c): the search resumes
+  // where the last one for the pair stopped. That is exact: the triangles passed over were
+  // invalid and stay so (statuses only go to Impossible; local minimality against c is fixed),
+  // and a search that failed fails for good.
+  bool supported(std::uint32_t x, std::int32_t c) {
     if (is_hull(x)) return true;
     const std::int32_t a = scan_.source(x), b = g_.target[x];
-    std::uint32_t i, j;
-    scan_.start(x, i, j);
+    bool fresh = false;
+    SupportCache::Entry scratch{0, SupportCache::kNone, SupportCache::kNone};
+    bool remember = g_.first[a + 1] - g_.first[a] + g_.first[b + 1] - g_.first[b] >=
+                    remembered_list_length_;
+    SupportCache::Entry& at =
+        remember ? support_.at((std::uint64_t{x} << 32) | static_cast<std::uint32_t>(c), &fresh)
+                 : (fresh = true, scratch);
+    if (!fresh && at.i == SupportCache::kNone) return false;
+    std::uint32_t i = at.i, j = at.j;
+    if (fresh) scan_.start(x, i, j);
     while (scan_.seek(x, a, b, i, j)) {
       if (g_.status[i] != kImp && g_.status[j] != kImp &&
-          locally_minimal(p_[a], p_[b], p_[g_.target[i]], p_[c]))
+          locally_minimal(p_[a], p_[b], p_[g_.target[i]], p_[c])) {
+        at.i = i, at.j = j;
         return true;
+      }
       i = scan_.next(i, a);
     }
+    at.i = SupportCache::kNone;
     return false;
   }
+
+  // Where each (side edge, apex) search of LMT+ stopped: open addressing, linear probing.
+  class SupportCache {
+   public:
+    static constexpr std::uint32_t kNone = 0xffffffffu;  // the search failed
+    struct Entry {
+      std::uint64_t key;
+      std::uint32_t i, j;
+    };
+    // The entry of `key`; a new one (fresh = true) is empty until the caller fills it.
+    Entry& at(std::uint64_t key, bool* fresh) {
+      if (2 * (size_ + 1) > table_.size()) grow();
+      std::size_t mask = table_.size() - 1, slot = hash(key) & mask;
+      while (table_[slot].key != kEmpty && table_[slot].key != key) slot = (slot + 1) & mask;
+      if (table_[slot].key == kEmpty) {
+        table_[slot] = {key, kNone, kNone};
+        ++size_;
+        *fresh = true;
+      }
+      return table_[slot];
+    }
+
+   private:
+    static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};
+    static std::size_t hash(std::uint64_t key) {
+      return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> 20);
+    }
+    void grow() {
+      std::vector<Entry> old(std::max<std::size_t>(1024, 2 * table_.size()), {kEmpty, 0, 0});
+      old.swap(table_);
+      std::size_t mask = table_.size() - 1;
+      for (const Entry& e : old)
+        if (e.key != kEmpty) {
+          std::size_t slot = hash(e.key) & mask;
+          while (table_[slot].key != kEmpty) slot = (slot + 1) & mask;
+          table_[slot] = e;
+        }
+    }
+    std::vector<Entry> table_;
+    std::size_t size_ = 0;
+  };
 
   MwtGraph& g_;
   const Point* p_;
@@ -449,6 +512,8 @@ class Lmt {
   Scratch scratch_;  // of the sequential loops
   std::vector<std::uint32_t> mark_;
   std::uint32_t stamp_ = 0;
+  SupportCache support_;  // LMT+ only (sequential)
+  std::uint32_t remembered_list_length_ = 128;
   bool plus_ = false;
 };
 
@@ -568,7 +633,7 @@ void certain_pass(MwtGraph& g, const Point* p, bool mark, std::size_t& possible,
 }  // namespace
 
 LmtStats lmt_skeleton(MwtGraph& graph, const Point* points, bool lmt_plus, Progress* progress,
-                      unsigned threads) {
+                      unsigned threads, std::uint32_t remembered_list_length) {
   LmtStats st;
   for (std::uint32_t h = 0; h < graph.num_halfedges(); ++h)
     if (h < graph.twin[h]) {
@@ -601,6 +666,7 @@ LmtStats lmt_skeleton(MwtGraph& graph, const Point* points, bool lmt_plus, Progr
   st.certain_plus = st.certain_lmt;
   if (lmt_plus) {
     t0 = Clock::now();
+    lmt.remember_from(remembered_list_length);
     lmt.loop(true, Ticker{progress, b3, b4});
     st.seconds_plus = since(t0);
     t0 = Clock::now();

@@ -312,12 +312,15 @@ struct Brute {
   }
 };
 
-void check_fixpoint(const Points& p, const std::string& what, bool plus) {
+// remembered: LMT+'s resumed side-edge searches for lists from this length (0: all of them;
+// the default leaves these small sets to fresh searches).
+void check_fixpoint(const Points& p, const std::string& what, bool plus,
+                    std::uint32_t remembered = 128) {
   Brute brute(p);
   brute.fixpoint(false);
   if (plus) brute.fixpoint(true);
   MwtGraph g = build_halfedges(p.data(), p.size(), all_pairs(p));
-  LmtStats st = lmt_skeleton(g, p.data(), plus);
+  LmtStats st = lmt_skeleton(g, p.data(), plus, nullptr, 1, remembered);
   std::size_t alive = 0;
   for (std::size_t v = 0; v < g.num_points; ++v)
     for (std::uint32_t h = g.begin(v); h < g.end(v); ++h) {
@@ -484,6 +487,13 @@ TEST(MwtLmt, CompleteGraphsEqualBruteForceFixpoints) {
     check_fixpoint(random_points(rng, 30 + 2 * k), "random+ " + std::to_string(k), true);
   check_fixpoint(grid(4, 5), "grid+ 4x5", true);
   check_fixpoint(circle_centre(12), "circle+ 12", true);
+  // Every side-edge search remembered and resumed: the same fixpoint.
+  for (int k = 0; k < 10; ++k)
+    check_fixpoint(random_points(rng, 14 + 2 * k), "random+ resumed " + std::to_string(k), true, 0);
+  for (int k = 0; k < 4; ++k)
+    check_fixpoint(lattice_subset(rng, 14 + k, 5), "lattice+ resumed " + std::to_string(k), true, 0);
+  check_fixpoint(grid(4, 5), "grid+ 4x5 resumed", true, 0);
+  check_fixpoint(circle_centre(12), "circle+ 12 resumed", true, 0);
 }
 
 // Candidate edges for larger sets: the diamond-test edges (a superset of the MWT edges; a
@@ -514,10 +524,12 @@ TEST(MwtLmt, LargerRandomSets) {
     }
     std::vector<MwtEdge> cand = diamond_candidates(p);
     MwtGraph g1 = build_halfedges(p.data(), p.size(), cand);
-    MwtGraph g2 = g1;
+    MwtGraph g2 = g1, g3 = g1;
     LmtStats s1 = lmt_skeleton(g1, p.data(), false);
     LmtStats s2 = lmt_skeleton(g2, p.data(), true);
+    lmt_skeleton(g3, p.data(), true, nullptr, 1, 0);  // every side-edge search resumed
     std::string what = "n " + std::to_string(n);
+    ASSERT_EQ(g2.status, g3.status) << what << ": resumed side-edge searches changed LMT+";
     check_structure(g1, p, what);
     check_structure(g2, p, what + " LMT+");
     check_own_fixpoint(g1, p, false, what);

@@ -52,8 +52,11 @@ struct LmtStats {
 // `threads` > 1 runs the plain loop on that many std::threads (Haas §4.4: vertex ranges in
 // Hilbert order, cut edges postponed to the parent; sequential below 64 points per thread);
 // the statuses do not depend on it. LMT+ and the crossing tests stay sequential.
+// `remembered_list_length`: LMT+ remembers where each side-edge search stopped when the two
+// edge lists it merges hold at least this many edges (exact either way; a memory/time trade).
 LmtStats lmt_skeleton(MwtGraph& graph, const Point* points, bool lmt_plus,
-                      Progress* progress = nullptr, unsigned threads = 1);
+                      Progress* progress = nullptr, unsigned threads = 1,
+                      std::uint32_t remembered_list_length = 128);
 
 // For tests: per half-edge h, the apexes of the triangles left of h that the certificate search
 // enumerates, in its order. Contains every u such that the triangle (source, target, u) is empty
