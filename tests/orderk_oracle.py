@@ -505,6 +505,18 @@ def enumerate_triangulations(xy, k, max_n=12):
     if len(hull_edges) < 3:
         raise ValueError("all points are collinear")
 
+    yield from enumerate_tilings(adm, F, hull_edges, 2 * n - len(hull_edges) - 2)
+
+
+def enumerate_tilings(adm, F, start_edges, expected):
+    """Yield every set of admissible triangles (``adm``: (CCW triple, order) pairs over the exact
+    points ``F``) that closes the directed ``start_edges`` (region on their left), exactly once.
+
+    The smallest open edge (left side still needing a triangle) is closed by each triangle on its
+    left in turn; the triangle's other sides close open edges or open their reverses. A candidate
+    is pruned when it reuses a directed edge or a side properly crosses a chosen side (for empty
+    triangles the only ways to overlap). Each finished set's size is checked against
+    ``expected`` (Euler)."""
     on_left = {}  # directed edge -> admissible triangles having it
     und = {}  # undirected edge -> id
     for tri, _ in adm:
@@ -521,31 +533,24 @@ def enumerate_triangulations(xy, k, max_n=12):
             crosses[q].append(p)
 
     blocked = [0] * len(keys)  # number of chosen sides crossing this edge
-    open_edges = set(hull_edges)
-    used = set()
-    chosen = []
-    m_expected = 2 * n - len(hull_edges) - 2
-
-    def sides(tri):
-        a, b, c = tri
-        return ((a, b), (b, c), (c, a))
+    open_edges = set(start_edges)
+    used, chosen = set(), []
 
     def search():
         if not open_edges:
-            if len(chosen) != m_expected:
-                raise AssertionError(f"closed set of {len(chosen)} triangles, expected "
-                                     f"{m_expected}")
+            if len(chosen) != expected:
+                raise AssertionError(f"closed set of {len(chosen)} triangles, expected {expected}")
             yield list(chosen)
             return
-        d0 = min(open_edges)
+        d0 = min(open_edges)  # deterministic: each tiling is reached exactly once
         for tri in on_left.get(d0, ()):
-            ds = sides(tri)
+            a, b, c = tri
+            ds = ((a, b), (b, c), (c, a))
             if any(d in used for d in ds):
                 continue
             ids = [und[(min(d), max(d))] for d in ds]
             if any(blocked[e] for e in ids):
                 continue
-            # apply
             added, removed = [], []
             for d in ds:
                 used.add(d)
@@ -553,22 +558,19 @@ def enumerate_triangulations(xy, k, max_n=12):
                     open_edges.remove(d)
                     removed.append(d)
                 else:
-                    r = (d[1], d[0])
-                    open_edges.add(r)
-                    added.append(r)
+                    open_edges.add((d[1], d[0]))
+                    added.append((d[1], d[0]))
             new_ids = [e for e, d in zip(ids, ds) if d not in removed]  # sides not seen before
             for e in new_ids:
                 for f in crosses[e]:
                     blocked[f] += 1
             chosen.append(tri)
             yield from search()
-            # undo
             chosen.pop()
             for e in new_ids:
                 for f in crosses[e]:
                     blocked[f] -= 1
-            for d in ds:
-                used.discard(d)
+            used.difference_update(ds)
             open_edges.difference_update(added)
             open_edges.update(removed)
 

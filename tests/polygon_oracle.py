@@ -764,65 +764,8 @@ def smallest_order(outer, holes, inner, time_limit=60):
 # ----------------------------------------------------------------------------------------------
 def _enumerate(g, k):
     adm = _naive_admissible(g, k)
-    F = g.P  # exact integers (common power-of-two scale): every sign is scale-free
-    on_left = {}  # directed edge -> admissible triangles having it
-    und = {}  # undirected edge -> id
-    for tri, _ in adm:
-        a, b, c = tri
-        for d in ((a, b), (b, c), (c, a)):
-            on_left.setdefault(d, []).append(tri)
-            und.setdefault((min(d), max(d)), len(und))
-    keys = list(und)
-    crosses = [[] for _ in keys]
-    for p, q in itertools.combinations(range(len(keys)), 2):
-        (a, b), (c, d) = keys[p], keys[q]
-        if len({a, b, c, d}) == 4 and oracle.segments_cross(F[a], F[b], F[c], F[d]):
-            crosses[p].append(q)
-            crosses[q].append(p)
-    blocked = [0] * len(keys)  # number of chosen sides crossing this edge
-    open_edges = set(g.edges)  # directed edges whose left side still needs a triangle
-    used, chosen = set(), []
-    expected = 2 * g.n - len(g.edges) + 2 * g.n_holes - 2
-
-    def search():
-        if not open_edges:
-            if len(chosen) != expected:
-                raise AssertionError(f"closed set of {len(chosen)} triangles, expected {expected}")
-            yield list(chosen)
-            return
-        d0 = min(open_edges)  # deterministic: each triangulation is reached exactly once
-        for tri in on_left.get(d0, ()):
-            a, b, c = tri
-            ds = ((a, b), (b, c), (c, a))
-            if any(d in used for d in ds):
-                continue
-            ids = [und[(min(d), max(d))] for d in ds]
-            if any(blocked[e] for e in ids):
-                continue
-            added, removed = [], []
-            for d in ds:
-                used.add(d)
-                if d in open_edges:
-                    open_edges.remove(d)
-                    removed.append(d)
-                else:
-                    open_edges.add((d[1], d[0]))
-                    added.append((d[1], d[0]))
-            new_ids = [e for e, d in zip(ids, ds) if d not in removed]
-            for e in new_ids:
-                for f in crosses[e]:
-                    blocked[f] += 1
-            chosen.append(tri)
-            yield from search()
-            chosen.pop()
-            for e in new_ids:
-                for f in crosses[e]:
-                    blocked[f] -= 1
-            used.difference_update(ds)
-            open_edges.difference_update(added)
-            open_edges.update(removed)
-
-    yield from search()
+    # g.P: exact integers (common power-of-two scale): every sign is scale-free
+    yield from ko.enumerate_tilings(adm, g.P, g.edges, 2 * g.n - len(g.edges) + 2 * g.n_holes - 2)
 
 
 def enumerate_polygon_triangulations(outer, holes, inner, k, max_n=12):
