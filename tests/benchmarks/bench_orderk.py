@@ -49,7 +49,6 @@ Usage: /usr/bin/python3 tests/benchmarks/bench_orderk.py [--quick] [--only table
 """
 import argparse
 import datetime
-import hashlib
 import json
 import math
 import os
@@ -63,7 +62,7 @@ import threading
 import time
 from pathlib import Path
 
-from bench_common import git_commit, status_mib
+from bench_common import Recorder, git_commit, native_info, status_mib
 
 REPO = Path(__file__).resolve().parents[2]
 PLUGINS = REPO / "build" / "plugins"
@@ -172,18 +171,6 @@ def snapshot_plugins(attempts=20):
             raise SystemExit(f"build/plugins does not import ({error[0]}): run `make build`")
         print(f"  (build/plugins not importable: {error[0]}; retrying in 30 s)", flush=True)
         time.sleep(30)
-
-
-def native_info(plugins):
-    so = sorted((Path(plugins) / "optimal_tin" / "core").glob("_native*.so"))
-    if not so:
-        return {}
-    data = so[0].read_bytes()
-    mtime = datetime.datetime.fromtimestamp(so[0].stat().st_mtime)
-    return {"native_sha1": hashlib.sha1(data).hexdigest()[:12],
-            "native_mtime": mtime.isoformat(timespec="seconds")}
-
-
 
 
 # ----------------------------------------------------------------------------------------------
@@ -313,7 +300,7 @@ def run_timed(cmd, timeout):
 
 # ----------------------------------------------------------------------------------------------
 
-class Bench:
+class Bench(Recorder):
     def __init__(self, args, plugins):
         import numpy as np
         self.args = args
@@ -331,22 +318,6 @@ class Bench:
         }
         path = Path(args.jsonl) if args.jsonl else (None if args.quick else JSONL)
         self.jsonl = path
-
-    def note(self, text):
-        print(f"  note: {text}", flush=True)
-        self.notes.append(text)
-
-    def problem(self, text):
-        print(f"\n  !!!!!!!! {text} !!!!!!!!\n", flush=True)
-        self.problems.append(text)
-
-    def record(self, rec):
-        rec = {**rec, "loadavg": round(os.getloadavg()[0], 2), **self.common}
-        self.count += 1
-        if self.jsonl is not None:
-            self.jsonl.parent.mkdir(parents=True, exist_ok=True)
-            with open(self.jsonl, "a") as f:
-                f.write(json.dumps(rec) + "\n")
 
     # -- tables -------------------------------------------------------------------------------
 
@@ -675,8 +646,6 @@ class Bench:
 
 def flush():
     sys.stdout.flush()
-
-
 
 
 def git_dirty():

@@ -43,7 +43,6 @@ Usage: /usr/bin/python3 tests/benchmarks/bench_polygon.py [--quick] [--sizes 100
 """
 import argparse
 import datetime
-import hashlib
 import json
 import os
 import platform
@@ -58,7 +57,7 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial import cKDTree
 
-from bench_common import status_mib
+from bench_common import Recorder, native_info, status_mib
 
 REPO = Path(__file__).resolve().parents[2]
 PLUGINS = REPO / "build" / "plugins"
@@ -94,15 +93,6 @@ def import_snapshot(attempts=20):
                 raise SystemExit(f"build/plugins does not import ({exc}): run `make build`")
             print(f"  (build/plugins not importable: {exc}; retrying in 30 s)", flush=True)
             time.sleep(30)
-
-
-def native_info(plugins):
-    so = sorted((plugins / "optimal_tin" / "core").glob("_native*.so"))
-    if not so:
-        return {}
-    mtime = datetime.datetime.fromtimestamp(so[0].stat().st_mtime)
-    return {"native_sha1": hashlib.sha1(so[0].read_bytes()).hexdigest()[:12],
-            "native_mtime": mtime.isoformat(timespec="seconds")}
 
 
 def head_commit():
@@ -262,7 +252,7 @@ def stats_dict(stats):
     return {key: (round(v, 6) if isinstance(v, float) else v) for key, v in stats.items()}
 
 
-class Bench:
+class Bench(Recorder):
     def __init__(self, args, core, plugins):
         self.args, self.core, self.plugins = args, core, plugins
         self.problems, self.notes, self.rows, self.count = [], [], [], 0
@@ -272,22 +262,6 @@ class Bench:
                        "quick": args.quick, "python": platform.python_version(),
                        "numpy": np.__version__, **native_info(plugins)}
         self.jsonl = Path(args.jsonl) if args.jsonl else (None if args.quick else JSONL)
-
-    def note(self, text):
-        print(f"  note: {text}", flush=True)
-        self.notes.append(text)
-
-    def problem(self, text):
-        print(f"\n  !!!!!!!! {text} !!!!!!!!\n", flush=True)
-        self.problems.append(text)
-
-    def record(self, rec):
-        rec = {**rec, "loadavg": round(os.getloadavg()[0], 2), **self.common}
-        self.count += 1
-        if self.jsonl is not None:
-            self.jsonl.parent.mkdir(parents=True, exist_ok=True)
-            with open(self.jsonl, "a") as f:
-                f.write(json.dumps(rec) + "\n")
 
     # -- objectives 5-7 --------------------------------------------------------------------------
 

@@ -16,12 +16,13 @@ Usage: /usr/bin/python3 tests/benchmarks/orderk_pictures.py [--dataset kinzel_sp
        [--crop 0.3 (side of the crop as a fraction of the sample's extent; 0 = none)]
 """
 import argparse
-import io
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
+
+from bench_common import save_palette_png
 
 REPO = Path(__file__).resolve().parents[2]
 PLUGINS = REPO / "build" / "plugins"
@@ -120,19 +121,8 @@ def draw(ax, points, triangles, minima, title, z_range, extra_edges=None, bbox=N
 
 
 def save_small(fig, path, dpi):
-    """Save as a palette PNG; fewer colours until it is under MAX_BYTES."""
-    from PIL import Image
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=dpi)
-    image = Image.open(io.BytesIO(buf.getvalue())).convert("RGB")
-    for colors in (256, 128, 64, 32):
-        out = io.BytesIO()
-        image.quantize(colors=colors, method=Image.Quantize.MEDIANCUT).save(
-            out, format="png", optimize=True)
-        if out.tell() <= MAX_BYTES:
-            break
-    path.write_bytes(out.getvalue())
-    return out.tell(), colors, image.size
+    """Palette PNG under MAX_BYTES (bench_common.save_palette_png)."""
+    return save_palette_png(fig, path, dpi, MAX_BYTES, (256, 128, 64, 32), "MEDIANCUT")
 
 
 def crop_box(points, gone, fraction):

@@ -25,7 +25,6 @@ Usage: /usr/bin/python3 tests/benchmarks/polygon_pictures.py [--k 3] [--polygons
        [--out docs/images] [--dpi 90] [--objectives 5,6,7]
 """
 import argparse
-import io
 import math
 import sys
 import time
@@ -33,6 +32,8 @@ from pathlib import Path
 
 import numpy as np
 from scipy.spatial import cKDTree
+
+from bench_common import save_palette_png
 
 REPO = Path(__file__).resolve().parents[2]
 PLUGINS = REPO / "build" / "plugins"
@@ -169,19 +170,8 @@ def draw(ax, tin, polygon, z_range, title, minima, new_edges=None):
 
 
 def save_small(fig, path, dpi):
-    """Palette PNG; fewer colours until it is under MAX_BYTES."""
-    from PIL import Image
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=dpi)
-    image = Image.open(io.BytesIO(buf.getvalue())).convert("RGB")
-    for colors in (128, 64, 32, 16):
-        out = io.BytesIO()
-        image.quantize(colors=colors, method=Image.Quantize.FASTOCTREE).save(
-            out, format="png", optimize=True)
-        if out.tell() <= MAX_BYTES:
-            break
-    path.write_bytes(out.getvalue())
-    return out.tell(), image.size
+    """Palette PNG under MAX_BYTES (bench_common.save_palette_png)."""
+    return save_palette_png(fig, path, dpi, MAX_BYTES, (128, 64, 32, 16), "FASTOCTREE")
 
 
 def describe(core, tin, objective):
@@ -247,7 +237,7 @@ def main():
                             else ""), fontsize=8.5, y=0.01, va="bottom")
             fig.subplots_adjust(left=0.01, right=0.99, top=0.95, bottom=0.07, wspace=0.03)
             path = out_dir / f"polygon_{name}_{slug}.png"
-            size, pixels = save_small(fig, path, args.dpi)
+            size, _, pixels = save_small(fig, path, args.dpi)
             plt.close(fig)
             shown = path.relative_to(REPO) if path.is_relative_to(REPO) else path
             proven = "optimal" if ref.report.optimal and tin.report.optimal else "NOT all optimal"
