@@ -8,6 +8,8 @@
 #include <exception>
 #include <thread>
 
+#include "optimaltin/mwt_crossings.hpp"
+
 namespace optimaltin {
 
 namespace {
@@ -517,115 +519,39 @@ class Lmt {
   bool plus_ = false;
 };
 
-// Marks (crossed[k] = 1) the segments seg[k] (primary half-edges, non-Impossible, off the hull)
-// crossed by another one. Hull edges are left out: no segment between two points crosses them.
-// Candidates from a bounding-volume hierarchy over the segments in array order (by source, so in
-// the points' Hilbert order): leaves of 8 consecutive segments, a complete binary tree of their
-// bounding boxes, one query per segment. Any distribution works (the groups follow the points,
-// clustered or not), and the boxes are exact min/max of input coordinates, so two crossing
-// segments always meet. The decision is exact: two segments cross iff each has the other's
-// endpoints strictly on opposite sides (segments sharing an endpoint do not cross; none passes
-// through a point, so touching and collinear overlap cannot happen).
-std::vector<std::uint8_t> crossed_segments(const MwtGraph& g, const Point* p,
-                                           const std::vector<std::uint32_t>& seg,
-                                           const Ticker& tick) {
-  const std::size_t ns = seg.size();
-  std::vector<std::uint8_t> crossed(ns, 0);
-  if (ns < 2) return crossed;
-  struct Seg {
-    Point a, b;
-    std::int32_t s, t;
-  };
-  struct Box {
-    double x0, y0, x1, y1;
-    bool meets(const Box& o) const {
-      return x0 <= o.x1 && o.x0 <= x1 && y0 <= o.y1 && o.y0 <= y1;
-    }
-  };
-  std::vector<Seg> sg(ns);
-  for (std::size_t k = 0; k < ns; ++k) {
-    std::int32_t s = g.target[g.twin[seg[k]]], t = g.target[seg[k]];
-    sg[k] = {p[s], p[t], s, t};
-  }
-  auto box_of = [&](std::size_t k) {
-    const Seg& q = sg[k];
-    return Box{std::min(q.a.x, q.b.x), std::min(q.a.y, q.b.y), std::max(q.a.x, q.b.x),
-               std::max(q.a.y, q.b.y)};
-  };
-  constexpr std::size_t kLeaf = 8;
-  const std::size_t leaves = (ns + kLeaf - 1) / kLeaf;
-  std::size_t size = 1;
-  while (size < leaves) size *= 2;
-  const Box empty{INFINITY, INFINITY, -INFINITY, -INFINITY};
-  std::vector<Box> node(2 * size, empty);
-  for (std::size_t k = 0; k < ns; ++k) {
-    Box& n = node[size + k / kLeaf];
-    Box b = box_of(k);
-    n = {std::min(n.x0, b.x0), std::min(n.y0, b.y0), std::max(n.x1, b.x1), std::max(n.y1, b.y1)};
-  }
-  for (std::size_t v = size - 1; v >= 1; --v) {
-    const Box &l = node[2 * v], &r = node[2 * v + 1];
-    node[v] = {std::min(l.x0, r.x0), std::min(l.y0, r.y0), std::max(l.x1, r.x1),
-               std::max(l.y1, r.y1)};
-  }
-  struct Item {
-    std::size_t v, first, count;  // node, its first leaf, its number of leaves
-  };
-  std::vector<Item> stack;
-  for (std::size_t k = 0; k < ns; ++k) {
-    const Seg& e = sg[k];
-    const Box q = box_of(k);
-    stack.assign(1, Item{1, 0, size});
-    while (!stack.empty()) {
-      const Item it = stack.back();
-      stack.pop_back();
-      // Only segments after k are tested (each pair once): skip subtrees that end before.
-      if ((it.first + it.count) * kLeaf <= k + 1 || !node[it.v].meets(q)) continue;
-      if (it.count > 1) {
-        const std::size_t half = it.count / 2;
-        stack.push_back({2 * it.v + 1, it.first + half, half});
-        stack.push_back({2 * it.v, it.first, half});
-        continue;
-      }
-      // Leaf: segments after k only, not both already marked.
-      std::size_t lo = std::max(it.first * kLeaf, k + 1);
-      std::size_t hi = std::min((it.first + 1) * kLeaf, ns);
-      for (std::size_t l = lo; l < hi; ++l) {
-        if (crossed[k] && crossed[l]) continue;
-        const Seg& f = sg[l];
-        if (f.s == e.s || f.s == e.t || f.t == e.s || f.t == e.t || !box_of(l).meets(q)) continue;
-        if (orient_filtered(e.a, e.b, f.a) * orient_filtered(e.a, e.b, f.b) < 0 &&
-            orient_filtered(f.a, f.b, e.a) * orient_filtered(f.a, f.b, e.b) < 0)
-          crossed[k] = crossed[l] = 1;
-      }
-    }
-    tick(static_cast<double>(k) / ns);
-  }
-  return crossed;
-}
-
 // Counts (possible, certain) over the edges; with `mark`, sets the uncrossed possible ones
-// Certain (twins too).
-void certain_pass(MwtGraph& g, const Point* p, bool mark, std::size_t& possible,
-                  std::size_t& certain, const Ticker& tick) {
-  std::vector<std::uint32_t> seg;
-  std::size_t hull = 0;
+// Certain (twins too). `maybe_crossed` (per half-edge) holds the segments to test: on the first
+// pass all, after it those it found crossed. The non-Impossible edges only ever lose members, so
+// an edge uncrossed once stays uncrossed, and an edge crossed later is crossed by one that was
+// crossed before.
+void certain_pass(MwtGraph& g, const Point* p, bool mark, std::vector<std::uint8_t>& maybe_crossed,
+                  unsigned threads, std::size_t& possible, std::size_t& certain,
+                  const Ticker& tick) {
+  std::vector<std::uint32_t> half;  // primary half-edges tested
+  std::vector<MwtEdge> seg;
+  std::size_t known = 0;            // hull edges and edges uncrossed before
   for (std::uint32_t h = 0; h < g.num_halfedges(); ++h) {
     if (h > g.twin[h] || g.status[h] == kImp) continue;
-    if (g.hull[h] || g.hull[g.twin[h]])
-      ++hull;
-    else
-      seg.push_back(h);
+    if (g.hull[h] || g.hull[g.twin[h]] || !maybe_crossed[h]) {
+      ++known;
+      if (mark && g.status[h] != EdgeStatus::Certain)
+        g.status[h] = g.status[g.twin[h]] = EdgeStatus::Certain;
+      continue;
+    }
+    half.push_back(h);
+    seg.push_back({g.target[g.twin[h]], g.target[h]});
   }
-  std::vector<std::uint8_t> crossed = crossed_segments(g, p, seg, tick);
+  std::vector<std::uint8_t> crossed =
+      crossed_segments(p, seg, threads, [&tick](double f) { tick(f); });
   possible = 0;
-  certain = hull;
+  certain = known;
   for (std::size_t k = 0; k < seg.size(); ++k) {
+    maybe_crossed[half[k]] = crossed[k];
     if (crossed[k]) {
       ++possible;
     } else {
       ++certain;
-      if (mark) g.status[seg[k]] = g.status[g.twin[seg[k]]] = EdgeStatus::Certain;
+      if (mark) g.status[half[k]] = g.status[g.twin[half[k]]] = EdgeStatus::Certain;
     }
   }
 }
@@ -659,7 +585,8 @@ LmtStats lmt_skeleton(MwtGraph& graph, const Point* points, bool lmt_plus, Progr
   st.cpu_seconds_loop = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
   st.seconds_loop = since(t0);
   t0 = Clock::now();
-  certain_pass(graph, points, !lmt_plus, st.possible_lmt, st.certain_lmt,
+  std::vector<std::uint8_t> maybe_crossed(graph.num_halfedges(), 1);
+  certain_pass(graph, points, !lmt_plus, maybe_crossed, threads, st.possible_lmt, st.certain_lmt,
                Ticker{progress, b2, b3});
   st.seconds_certain = since(t0);
   st.possible_plus = st.possible_lmt;
@@ -670,7 +597,7 @@ LmtStats lmt_skeleton(MwtGraph& graph, const Point* points, bool lmt_plus, Progr
     lmt.loop(true, Ticker{progress, b3, b4});
     st.seconds_plus = since(t0);
     t0 = Clock::now();
-    certain_pass(graph, points, true, st.possible_plus, st.certain_plus,
+    certain_pass(graph, points, true, maybe_crossed, threads, st.possible_plus, st.certain_plus,
                  Ticker{progress, b4, 1.0});
     st.seconds_certain += since(t0);
   }

@@ -51,7 +51,7 @@ struct LmtStats {
 // improvement runs on the edges surviving the plain loop. Progress ticks; cancel throws Canceled.
 // `threads` > 1 runs the plain loop on that many std::threads (Haas §4.4: vertex ranges in
 // Hilbert order, cut edges postponed to the parent; sequential below 64 points per thread);
-// the statuses do not depend on it. LMT+ and the crossing tests stay sequential.
+// the statuses do not depend on it. The crossing tests run on `threads` too; LMT+ is sequential.
 // `remembered_list_length`: LMT+ remembers where each side-edge search stopped when the two
 // edge lists it merges hold at least this many edges (exact either way; a memory/time trade).
 LmtStats lmt_skeleton(MwtGraph& graph, const Point* points, bool lmt_plus,

@@ -1,0 +1,148 @@
+#include "optimaltin/mwt_crossings.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <exception>
+#include <thread>
+
+namespace optimaltin {
+
+namespace {
+
+struct Box {
+  double x0, y0, x1, y1;
+  bool meets(const Box& o) const { return x0 <= o.x1 && o.x0 <= x1 && y0 <= o.y1 && o.y0 <= y1; }
+  Box merged(const Box& o) const {
+    return {std::min(x0, o.x0), std::min(y0, o.y0), std::max(x1, o.x1), std::max(y1, o.y1)};
+  }
+};
+
+constexpr std::size_t kLeaf = 8;
+
+// The hierarchy: a complete binary tree (node 1 the root, children 2v and 2v + 1) over
+// `leaves` = a power of two leaves, leaf j holding segments kLeaf j .. kLeaf (j + 1) - 1.
+class Join {
+ public:
+  Join(const Point* p, const std::vector<MwtEdge>& seg) : p_(p), seg_(seg) {
+    const std::size_t ns = seg.size();
+    box_.resize(ns);
+    for (std::size_t k = 0; k < ns; ++k) {
+      const Point &a = p[seg[k].s], &b = p[seg[k].t];
+      box_[k] = {std::min(a.x, b.x), std::min(a.y, b.y), std::max(a.x, b.x), std::max(a.y, b.y)};
+    }
+    leaves_ = 1;
+    while (leaves_ * kLeaf < ns) leaves_ *= 2;
+    const Box empty{INFINITY, INFINITY, -INFINITY, -INFINITY};  // meets nothing
+    node_.assign(2 * leaves_, empty);
+    for (std::size_t k = 0; k < ns; ++k) {
+      Box& leaf = node_[leaves_ + k / kLeaf];
+      leaf = leaf.merged(box_[k]);
+    }
+    for (std::size_t v = leaves_ - 1; v >= 1; --v) node_[v] = node_[2 * v].merged(node_[2 * v + 1]);
+  }
+
+  std::size_t leaves() const { return leaves_; }
+  const Box& box(std::size_t v) const { return node_[v]; }
+
+  // Pairs inside subtree v.
+  void self(std::size_t v, std::vector<std::uint8_t>& crossed) const {
+    if (v >= leaves_) return test_leaves(v, v, crossed);
+    self(2 * v, crossed);
+    self(2 * v + 1, crossed);
+    join(2 * v, 2 * v + 1, crossed);
+  }
+  // Pairs with one segment in subtree a, the other in subtree b (a != b, same depth).
+  void join(std::size_t a, std::size_t b, std::vector<std::uint8_t>& crossed) const {
+    if (!node_[a].meets(node_[b])) return;
+    if (a >= leaves_) return test_leaves(a, b, crossed);
+    for (std::size_t x = 2 * a; x <= 2 * a + 1; ++x)
+      for (std::size_t y = 2 * b; y <= 2 * b + 1; ++y) join(x, y, crossed);
+  }
+
+ private:
+  void test_leaves(std::size_t a, std::size_t b, std::vector<std::uint8_t>& crossed) const {
+    const std::size_t ns = seg_.size();
+    const std::size_t a0 = (a - leaves_) * kLeaf, a1 = std::min(a0 + kLeaf, ns);
+    const std::size_t b0 = (b - leaves_) * kLeaf, b1 = std::min(b0 + kLeaf, ns);
+    for (std::size_t k = a0; k < a1; ++k) {
+      const MwtEdge e = seg_[k];
+      const Box& q = box_[k];
+      for (std::size_t l = a == b ? k + 1 : b0; l < b1; ++l) {
+        if (crossed[k] && crossed[l]) continue;
+        const MwtEdge f = seg_[l];
+        if (f.s == e.s || f.s == e.t || f.t == e.s || f.t == e.t || !box_[l].meets(q)) continue;
+        const Point &ea = p_[e.s], &eb = p_[e.t], &fa = p_[f.s], &fb = p_[f.t];
+        if (orient_filtered(ea, eb, fa) * orient_filtered(ea, eb, fb) < 0 &&
+            orient_filtered(fa, fb, ea) * orient_filtered(fa, fb, eb) < 0)
+          crossed[k] = crossed[l] = 1;
+      }
+    }
+  }
+
+  const Point* p_;
+  const std::vector<MwtEdge>& seg_;
+  std::vector<Box> box_;   // per segment
+  std::vector<Box> node_;  // per tree node
+  std::size_t leaves_ = 1;
+};
+
+}  // namespace
+
+std::vector<std::uint8_t> crossed_segments(const Point* points,
+                                           const std::vector<MwtEdge>& segments,
+                                           unsigned threads,
+                                           const std::function<void(double)>& tick) {
+  const std::size_t ns = segments.size();
+  std::vector<std::uint8_t> crossed(ns, 0);
+  if (ns < 2) return crossed;
+  const Join tree(points, segments);
+
+  // Tasks: the pairs (a, b), a <= b, of nodes at one depth (up to 256 of them) whose boxes meet;
+  // a == b stands for the pairs inside a. Together they cover every pair of segments once.
+  const std::size_t width = std::min<std::size_t>(tree.leaves(), 256);
+  struct Task {
+    std::uint32_t a, b;
+  };
+  std::vector<Task> tasks;
+  for (std::size_t a = width; a < 2 * width; ++a)
+    for (std::size_t b = a; b < 2 * width; ++b)
+      if (a == b || tree.box(a).meets(tree.box(b)))
+        tasks.push_back({static_cast<std::uint32_t>(a), static_cast<std::uint32_t>(b)});
+
+  const unsigned nt = std::max(1u, std::min<unsigned>(threads, static_cast<unsigned>(tasks.size())));
+  std::vector<std::vector<std::uint8_t>> marks(nt);
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> stop{false};
+  std::vector<std::exception_ptr> errors(nt);
+  auto work = [&](unsigned w) {
+    try {
+      std::vector<std::uint8_t>& mine = w == 0 ? crossed : marks[w];
+      if (w != 0) mine.assign(ns, 0);
+      for (;;) {
+        if (stop.load(std::memory_order_relaxed)) return;
+        const std::size_t i = next.fetch_add(1, std::memory_order_relaxed);
+        if (i >= tasks.size()) return;
+        if (tasks[i].a == tasks[i].b)
+          tree.self(tasks[i].a, mine);
+        else
+          tree.join(tasks[i].a, tasks[i].b, mine);
+        if (w == 0 && tick) tick(static_cast<double>(i) / static_cast<double>(tasks.size()));
+      }
+    } catch (...) {
+      errors[w] = std::current_exception();
+      stop = true;
+    }
+  };
+  std::vector<std::thread> pool;
+  for (unsigned w = 1; w < nt; ++w) pool.emplace_back(work, w);
+  work(0);
+  for (std::thread& th : pool) th.join();
+  for (std::exception_ptr& e : errors)
+    if (e) std::rethrow_exception(e);
+  for (unsigned w = 1; w < nt; ++w)
+    for (std::size_t k = 0; k < ns; ++k) crossed[k] |= marks[w][k];
+  return crossed;
+}
+
+}  // namespace optimaltin
