@@ -54,7 +54,7 @@ int main(int argc, char** argv) {
       auto t0 = bench::Clock::now();
       std::vector<MwtEdge> edges = diamond_edges(p.data(), n);
       auto t1 = bench::Clock::now();
-      MwtGraph g = build_halfedges(p.data(), n, edges);
+      MwtGraph g = build_halfedges(p.data(), n, edges, nullptr, threads);
       auto t2 = bench::Clock::now();
       LmtStats s = lmt_skeleton(g, p.data(), plus, nullptr, threads);
       std::printf("%9zu %4d %11zu %10zu %10zu %10zu %10zu |"

@@ -50,7 +50,7 @@ MwtResult minimum_weight_triangulation(const Point* input, std::size_t n,
 
   t0 = Clock::now();
   progress.set_stage(0.35, 0.5);
-  MwtGraph graph = build_halfedges(points, n, edges, &progress);
+  MwtGraph graph = build_halfedges(points, n, edges, &progress, threads);
   std::vector<MwtEdge>().swap(edges);
   stats.t_halfedges = seconds_since(t0);
 

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <exception>
-#include <thread>
+
+#include "optimaltin/parallel.hpp"
 
 namespace optimaltin {
 
@@ -113,33 +113,20 @@ std::vector<std::uint8_t> crossed_segments(const Point* points,
   const unsigned nt = std::max(1u, std::min<unsigned>(threads, static_cast<unsigned>(tasks.size())));
   std::vector<std::vector<std::uint8_t>> marks(nt);
   std::atomic<std::size_t> next{0};
-  std::atomic<bool> stop{false};
-  std::vector<std::exception_ptr> errors(nt);
-  auto work = [&](unsigned w) {
-    try {
-      std::vector<std::uint8_t>& mine = w == 0 ? crossed : marks[w];
-      if (w != 0) mine.assign(ns, 0);
-      for (;;) {
-        if (stop.load(std::memory_order_relaxed)) return;
-        const std::size_t i = next.fetch_add(1, std::memory_order_relaxed);
-        if (i >= tasks.size()) return;
-        if (tasks[i].a == tasks[i].b)
-          tree.self(tasks[i].a, mine);
-        else
-          tree.join(tasks[i].a, tasks[i].b, mine);
-        if (w == 0 && tick) tick(static_cast<double>(i) / static_cast<double>(tasks.size()));
-      }
-    } catch (...) {
-      errors[w] = std::current_exception();
-      stop = true;
+  run_on_threads(nt, [&](unsigned w, const std::atomic<bool>& stop) {
+    std::vector<std::uint8_t>& mine = w == 0 ? crossed : marks[w];
+    if (w != 0) mine.assign(ns, 0);
+    for (;;) {
+      if (stop.load(std::memory_order_relaxed)) return;
+      const std::size_t i = next.fetch_add(1, std::memory_order_relaxed);
+      if (i >= tasks.size()) return;
+      if (tasks[i].a == tasks[i].b)
+        tree.self(tasks[i].a, mine);
+      else
+        tree.join(tasks[i].a, tasks[i].b, mine);
+      if (w == 0 && tick) tick(static_cast<double>(i) / static_cast<double>(tasks.size()));
     }
-  };
-  std::vector<std::thread> pool;
-  for (unsigned w = 1; w < nt; ++w) pool.emplace_back(work, w);
-  work(0);
-  for (std::thread& th : pool) th.join();
-  for (std::exception_ptr& e : errors)
-    if (e) std::rethrow_exception(e);
+  });
   for (unsigned w = 1; w < nt; ++w)
     for (std::size_t k = 0; k < ns; ++k) crossed[k] |= marks[w][k];
   return crossed;

@@ -5,12 +5,11 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <exception>
 #include <limits>
 #include <stdexcept>
-#include <thread>
 
 #include "optimaltin/mwt_quadtree.hpp"
+#include "optimaltin/parallel.hpp"
 
 namespace optimaltin {
 
@@ -574,8 +573,7 @@ std::vector<MwtEdge> diamond_edges(const Point* points, std::size_t n, Progress*
   nt = static_cast<unsigned>(std::min<std::size_t>(nt, std::max<std::size_t>(1, num_chunks)));
   std::vector<Worker> workers(nt);
   std::atomic<std::size_t> next_chunk{0};
-  std::atomic<bool> stop{false};
-  auto work = [&](unsigned w) {
+  run_on_threads(nt, [&](unsigned w, const std::atomic<bool>& stop) {
     Worker& me = workers[w];
     SourceSearch search(points, tree);
     for (;;) {
@@ -598,24 +596,7 @@ std::vector<MwtEdge> diamond_edges(const Point* points, std::size_t n, Progress*
       me.verified_tree += search.verified_tree;
       search.verified = search.verified_tree = 0;
     }
-  };
-  {
-    std::vector<std::thread> pool;
-    std::vector<std::exception_ptr> errors(nt);
-    auto guarded = [&](unsigned w) {
-      try {
-        work(w);
-      } catch (...) {
-        errors[w] = std::current_exception();
-        stop = true;
-      }
-    };
-    for (unsigned w = 1; w < nt; ++w) pool.emplace_back(guarded, w);
-    guarded(0);
-    for (std::thread& th : pool) th.join();
-    for (std::exception_ptr& e : errors)
-      if (e) std::rethrow_exception(e);
-  }
+  });
 
   // Counting sort by s, then each (short) run by t.
   std::size_t total = 0;

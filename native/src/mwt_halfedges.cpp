@@ -1,8 +1,11 @@
 #include "optimaltin/mwt_halfedges.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <numeric>
 #include <stdexcept>
+
+#include "optimaltin/parallel.hpp"
 
 namespace optimaltin {
 
@@ -24,7 +27,7 @@ int half(const Point& o, const Point& p) {
 bool angle_less(const Point& o, const Point& b, const Point& c) {
   int hb = half(o, b), hc = half(o, c);
   if (hb != hc) return hb < hc;
-  return orient(o, b, c) > 0;
+  return orient_filtered(o, b, c) > 0;
 }
 
 std::vector<std::int32_t> hull_boundary(const Point* points, std::size_t n) {
@@ -50,40 +53,70 @@ std::vector<std::int32_t> hull_boundary(const Point* points, std::size_t n) {
 }
 
 MwtGraph build_halfedges(const Point* points, std::size_t n, const std::vector<MwtEdge>& edges,
-                         Progress* progress) {
+                         Progress* progress, unsigned threads) {
   MwtGraph g;
   g.num_points = n;
-  std::size_t m = 2 * edges.size();
+  const std::size_t m = 2 * edges.size();
+  if (m > UINT32_MAX) throw std::length_error("build_halfedges: too many edges");
   g.first.assign(n + 1, 0);
   for (const MwtEdge& e : edges) ++g.first[e.s + 1], ++g.first[e.t + 1];
   std::partial_sum(g.first.begin(), g.first.end(), g.first.begin());
+  // Each slot holds its edge's index (in twin, as scratch until the twins are set).
   g.target.resize(m);
-  std::vector<std::uint32_t> fill(g.first.begin(), g.first.end() - 1);
-  for (const MwtEdge& e : edges) g.target[fill[e.s]++] = e.t, g.target[fill[e.t]++] = e.s;
-  if (progress) progress->report(0.2);
-  for (std::size_t v = 0; v < n; ++v) {
-    const Point& o = points[v];
-    std::sort(g.target.begin() + g.first[v], g.target.begin() + g.first[v + 1],
-              [&](std::int32_t a, std::int32_t b) { return angle_less(o, points[a], points[b]); });
-    if (progress) progress->tick(0.2 + 0.5 * v / n);
-  }
-  // Twins: within each source, the half-edges ordered by target, searched by binary search.
-  std::vector<std::uint32_t> by_target(m);
-  std::iota(by_target.begin(), by_target.end(), 0u);
-  for (std::size_t v = 0; v < n; ++v)
-    std::sort(by_target.begin() + g.first[v], by_target.begin() + g.first[v + 1],
-              [&](std::uint32_t a, std::uint32_t b) { return g.target[a] < g.target[b]; });
-  auto find = [&](std::int32_t s, std::int32_t t) -> std::uint32_t {
-    auto lo = by_target.begin() + g.first[s], hi = by_target.begin() + g.first[s + 1];
-    auto it = std::lower_bound(lo, hi, t,
-                               [&](std::uint32_t h, std::int32_t x) { return g.target[h] < x; });
-    return (it != hi && g.target[*it] == t) ? *it : UINT32_MAX;
-  };
   g.twin.resize(m);
-  for (std::size_t v = 0; v < n; ++v)
-    for (std::uint32_t h = g.first[v]; h < g.first[v + 1]; ++h)
-      g.twin[h] = find(g.target[h], static_cast<std::int32_t>(v));
+  {
+    std::vector<std::uint32_t> fill(g.first.begin(), g.first.end() - 1);
+    for (std::uint32_t i = 0; i < edges.size(); ++i) {
+      g.twin[fill[edges[i].s]++] = i;
+      g.twin[fill[edges[i].t]++] = i;
+    }
+  }
+  if (progress) progress->report(0.2);
+  // Each source's slots sorted counter-clockwise (vertex ranges on `threads` threads).
+  const unsigned nt = std::max(1u, std::min<unsigned>(threads, static_cast<unsigned>(n / 1024 + 1)));
+  run_on_threads(nt, [&](unsigned w, const std::atomic<bool>& stop) {
+    struct Slot {
+      std::int32_t target;
+      std::uint32_t edge;
+    };
+    std::vector<Slot> buf;
+    const std::size_t lo = n * w / nt, hi = n * (w + 1) / nt;
+    for (std::size_t v = lo; v < hi; ++v) {
+      if ((v & 1023) == 0 && stop.load(std::memory_order_relaxed)) return;
+      const Point& o = points[v];
+      buf.clear();
+      for (std::uint32_t h = g.first[v]; h < g.first[v + 1]; ++h) {
+        const MwtEdge& e = edges[g.twin[h]];
+        buf.push_back({e.s == static_cast<std::int32_t>(v) ? e.t : e.s, g.twin[h]});
+      }
+      std::sort(buf.begin(), buf.end(), [&](const Slot& a, const Slot& b) {
+        return angle_less(o, points[a.target], points[b.target]);
+      });
+      std::uint32_t h = g.first[v];
+      for (const Slot& x : buf) g.target[h] = x.target, g.twin[h++] = x.edge;
+      if (w == 0 && progress) progress->tick(0.2 + 0.6 * (v - lo) / (hi - lo));
+    }
+  });
+  // Twins: the two slots of each edge, met in slot order (the scratch index is read before the
+  // slot is overwritten: a slot is overwritten only as the partner of a later one).
+  {
+    std::vector<std::uint32_t> seen(edges.size(), UINT32_MAX);
+    for (std::uint32_t h = 0; h < m; ++h) {
+      const std::uint32_t e = g.twin[h];
+      if (seen[e] == UINT32_MAX) {
+        seen[e] = h;
+      } else {
+        g.twin[h] = seen[e];
+        g.twin[seen[e]] = h;
+      }
+    }
+  }
   if (progress) progress->report(0.9);
+  auto find = [&](std::int32_t s, std::int32_t t) -> std::uint32_t {
+    for (std::uint32_t h = g.first[s]; h < g.first[s + 1]; ++h)
+      if (g.target[h] == t) return h;
+    return UINT32_MAX;
+  };
   g.status.assign(m, EdgeStatus::Possible);
   g.hull.assign(m, 0);
   std::vector<std::int32_t> hull = hull_boundary(points, n);

@@ -3,6 +3,8 @@
 
 #include <random>
 
+#include "optimaltin/hilbert.hpp"
+#include "optimaltin/mwt_diamond.hpp"
 #include "optimaltin/mwt_halfedges.hpp"
 
 using namespace optimaltin;
@@ -57,6 +59,26 @@ TEST(MwtHalfedges, RandomPointsAllPairs) {
     for (Point& q : p) q = {u(rng), u(rng)};
     auto edges = free_pairs(p);
     check_graph(p, build_halfedges(p.data(), p.size(), edges), edges.size());
+  }
+}
+
+TEST(MwtHalfedges, ThreadsGiveTheSameGraph) {
+  std::mt19937 rng(9);
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::vector<Point> raw(6000);
+  for (Point& q : raw) q = {g(rng), g(rng)};
+  std::vector<Point> p;
+  for (std::int32_t i : hilbert_order(raw.data(), raw.size())) p.push_back(raw[i]);
+  const std::vector<MwtEdge> edges = diamond_edges(p.data(), p.size());
+  const MwtGraph one = build_halfedges(p.data(), p.size(), edges, nullptr, 1);
+  check_graph(p, one, edges.size());
+  for (unsigned threads : {2u, 3u}) {
+    const MwtGraph g2 = build_halfedges(p.data(), p.size(), edges, nullptr, threads);
+    EXPECT_EQ(g2.first, one.first);
+    EXPECT_EQ(g2.target, one.target);
+    EXPECT_EQ(g2.twin, one.twin);
+    EXPECT_EQ(g2.status, one.status);
+    EXPECT_EQ(g2.hull, one.hull);
   }
 }
 

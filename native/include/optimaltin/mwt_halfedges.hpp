@@ -14,9 +14,10 @@ namespace optimaltin {
 // The graph of `edges` (s < t, no duplicates, no edge through a third point) over `points`,
 // every half-edge Possible. Hull half-edges are flagged and marked Certain: they are in every
 // triangulation. Throws std::invalid_argument if a convex hull edge is missing from `edges`
-// (the candidate stage must keep them all).
+// (the candidate stage must keep them all). `threads` > 1 sorts the sources' half-edges on that
+// many threads (only the calling one ticks `progress`); the graph does not depend on it.
 MwtGraph build_halfedges(const Point* points, std::size_t n, const std::vector<MwtEdge>& edges,
-                         Progress* progress = nullptr);
+                         Progress* progress = nullptr, unsigned threads = 1);
 
 // Vertices of the convex hull boundary in counter-clockwise order, with the points that lie on
 // its sides (collinear boundary points) included: consecutive entries are the hull edges.
