@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "optimaltin/mwt_crossings.hpp"
+#include "optimaltin/parallel.hpp"
 
 namespace optimaltin {
 
@@ -85,23 +86,30 @@ bool locally_minimal(const Point& a, const Point& b, const Point& l, const Point
 // s t p reported first with j = J_p > J_u, and j never decreases).
 class Scanner {
  public:
-  Scanner(const MwtGraph& g, const Point* p, const Ticker& tick = {})
+  Scanner(const MwtGraph& g, const Point* p, const Ticker& tick = {}, unsigned threads = 1)
       : g_(g), p_(p), jstart_(g.num_halfedges()) {
     // Two pointers per vertex v: for its k-th edge v->a, the first later edge (cyclically) that
     // is strictly right of v->a; it only moves forward with k (the edges between keep being in
-    // the half-turn after the next v->a). That edge starts the j-list of a->v.
-    for (std::size_t v = 0; v < g.num_points; ++v) {
-      std::uint32_t b = g.first[v], d = g.first[v + 1] - b;
-      std::uint32_t q = 1;
-      for (std::uint32_t k = 0; k < d; ++k) {
-        q = std::max(q, k + 1);
-        const Point& o = p_[v];
-        const Point& a = p_[g.target[b + k]];
-        while (q < k + d && orient_filtered(o, a, p_[g.target[b + q % d]]) >= 0) ++q;
-        jstart_[g.twin[b + k]] = b + q % d;  // q == k + d: none, the j-list of a->v is empty
+    // the half-turn after the next v->a). That edge starts the j-list of a->v. Vertex ranges
+    // run on `threads` threads: each vertex writes the slots of its own edges' twins only.
+    const std::size_t n = g.num_points;
+    const unsigned nt = std::max(1u, std::min<unsigned>(threads, static_cast<unsigned>(n / 1024 + 1)));
+    run_on_threads(nt, [&](unsigned w, const std::atomic<bool>& stop) {
+      const std::size_t lo = n * w / nt, hi = n * (w + 1) / nt;
+      for (std::size_t v = lo; v < hi; ++v) {
+        if ((v & 1023) == 0 && stop.load(std::memory_order_relaxed)) return;
+        std::uint32_t b = g.first[v], d = g.first[v + 1] - b;
+        std::uint32_t q = 1;
+        for (std::uint32_t k = 0; k < d; ++k) {
+          q = std::max(q, k + 1);
+          const Point& o = p_[v];
+          const Point& a = p_[g.target[b + k]];
+          while (q < k + d && orient_filtered(o, a, p_[g.target[b + q % d]]) >= 0) ++q;
+          jstart_[g.twin[b + k]] = b + q % d;  // q == k + d: none, the j-list of a->v is empty
+        }
+        if (w == 0) tick(static_cast<double>(v - lo) / static_cast<double>(hi - lo));
       }
-      tick(static_cast<double>(v) / g.num_points);
-    }
+    });
   }
 
   std::uint32_t next(std::uint32_t x, std::int32_t v) const {
@@ -159,8 +167,8 @@ class Scanner {
 
 class Lmt {
  public:
-  Lmt(MwtGraph& g, const Point* p, const Ticker& tick)
-      : g_(g), p_(p), scan_(g, p, tick), ci_(g.num_halfedges()),
+  Lmt(MwtGraph& g, const Point* p, const Ticker& tick, unsigned threads = 1)
+      : g_(g), p_(p), scan_(g, p, tick, threads), ci_(g.num_halfedges()),
         cj_(g.num_halfedges()), state_(g.num_halfedges(), kUnvisited) {
     for (std::size_t v = 0; v < g.num_points; ++v)
       for (std::uint32_t h = g.first[v]; h < g.first[v + 1]; ++h)
@@ -570,7 +578,7 @@ LmtStats lmt_skeleton(MwtGraph& graph, const Point* points, bool lmt_plus, Progr
   const double b1 = 0.05, b2 = lmt_plus ? 0.45 : 0.8, b3 = lmt_plus ? 0.55 : 1.0, b4 = 0.9;
   if (progress) progress->report(0.0);
   auto t0 = Clock::now();
-  Lmt lmt(graph, points, Ticker{progress, 0.0, b1});
+  Lmt lmt(graph, points, Ticker{progress, 0.0, b1}, threads);
   st.seconds_init = since(t0);
   // Parallel only with enough vertices per leaf for the split to pay.
   constexpr std::size_t kMinLeafPoints = 64;
