@@ -26,18 +26,13 @@ class Join {
  public:
   Join(const Point* p, const std::vector<MwtEdge>& seg) : p_(p), seg_(seg) {
     const std::size_t ns = seg.size();
-    box_.resize(ns);
-    for (std::size_t k = 0; k < ns; ++k) {
-      const Point &a = p[seg[k].s], &b = p[seg[k].t];
-      box_[k] = {std::min(a.x, b.x), std::min(a.y, b.y), std::max(a.x, b.x), std::max(a.y, b.y)};
-    }
     leaves_ = 1;
     while (leaves_ * kLeaf < ns) leaves_ *= 2;
     const Box empty{INFINITY, INFINITY, -INFINITY, -INFINITY};  // meets nothing
     node_.assign(2 * leaves_, empty);
     for (std::size_t k = 0; k < ns; ++k) {
       Box& leaf = node_[leaves_ + k / kLeaf];
-      leaf = leaf.merged(box_[k]);
+      leaf = leaf.merged(box_of(k));
     }
     for (std::size_t v = leaves_ - 1; v >= 1; --v) node_[v] = node_[2 * v].merged(node_[2 * v + 1]);
   }
@@ -67,11 +62,11 @@ class Join {
     const std::size_t b0 = (b - leaves_) * kLeaf, b1 = std::min(b0 + kLeaf, ns);
     for (std::size_t k = a0; k < a1; ++k) {
       const MwtEdge e = seg_[k];
-      const Box& q = box_[k];
+      const Box q = box_of(k);
       for (std::size_t l = a == b ? k + 1 : b0; l < b1; ++l) {
         if (crossed[k] && crossed[l]) continue;
         const MwtEdge f = seg_[l];
-        if (f.s == e.s || f.s == e.t || f.t == e.s || f.t == e.t || !box_[l].meets(q)) continue;
+        if (f.s == e.s || f.s == e.t || f.t == e.s || f.t == e.t || !box_of(l).meets(q)) continue;
         const Point &ea = p_[e.s], &eb = p_[e.t], &fa = p_[f.s], &fb = p_[f.t];
         if (orient_filtered(ea, eb, fa) * orient_filtered(ea, eb, fb) < 0 &&
             orient_filtered(fa, fb, ea) * orient_filtered(fa, fb, eb) < 0)
@@ -80,9 +75,14 @@ class Join {
     }
   }
 
+  // Computed when needed: storing them would take 32 bytes per segment.
+  Box box_of(std::size_t k) const {
+    const Point &a = p_[seg_[k].s], &b = p_[seg_[k].t];
+    return {std::min(a.x, b.x), std::min(a.y, b.y), std::max(a.x, b.x), std::max(a.y, b.y)};
+  }
+
   const Point* p_;
   const std::vector<MwtEdge>& seg_;
-  std::vector<Box> box_;   // per segment
   std::vector<Box> node_;  // per tree node
   std::size_t leaves_ = 1;
 };
