@@ -380,15 +380,21 @@ class Lmt {
 
   // LMT+: a certificate of e' = (a, b) also involves, per side edge (a or b, c), a triangle
   // (a or b, c, y); a dead edge s t can be one of its edges only if it is incident to a or b, or
-  // if it is c y, and then a (or b) is a common neighbour of s and t. Push the certified edges
-  // out of s, t and their common neighbours (over non-Impossible edges; an edge whose
-  // certificate used an edge that died earlier was pushed then).
+  // if it is c y, and then a (or b) is a common neighbour of s and t. So the certified edges to
+  // re-check are among those out of s, t and their common neighbours (over non-Impossible
+  // edges; an edge whose certificate used an edge that died earlier was pushed then), and of
+  // these only the ones whose current certificate may contain s t (uses_edge).
   void restack_plus(std::uint32_t e, Scratch& w) {
     std::int32_t s = scan_.source(e), t = g_.target[e];
     ++stamp_;
     if (mark_.empty()) mark_.assign(g_.num_points, 0);
     auto push_all = [&](std::int32_t v) {
-      for (std::uint32_t x = g_.first[v]; x < g_.first[v + 1]; ++x) push(x, w);
+      for (std::uint32_t x = g_.first[v]; x < g_.first[v + 1]; ++x) {
+        const std::uint32_t r = std::min(x, g_.twin[x]);
+        if (state_[r] == kCertified && g_.status[r] == EdgeStatus::Possible &&
+            uses_edge(r, s, t))
+          push(r, w);
+      }
     };
     push_all(s);
     push_all(t);
@@ -396,6 +402,25 @@ class Lmt {
       if (g_.status[x] != kImp) mark_[g_.target[x]] = stamp_;
     for (std::uint32_t x = g_.first[t]; x < g_.first[t + 1]; ++x)
       if (g_.status[x] != kImp && mark_[g_.target[x]] == stamp_) push_all(g_.target[x]);
+  }
+
+  // False only when the LMT+ certificate of the certified primary edge r = a->b, at its cursors
+  // (left triangle a b l, right triangle b a q, both counter-clockwise), certainly does not
+  // contain the edge s t. Its edges are the four sides and, per side u->v (interior on its
+  // left), the two edges u y, v y of a supporting triangle left of v->u, i.e. with y strictly
+  // right of u->v. So s t is one of them only if it is a side, or it joins an end of a side to
+  // a point not strictly left of that side (the test errs only towards true).
+  bool uses_edge(std::uint32_t r, std::int32_t s, std::int32_t t) const {
+    const std::int32_t a = g_.target[g_.twin[r]], b = g_.target[r];
+    const std::int32_t l = g_.target[ci_[r]], q = g_.target[ci_[g_.twin[r]]];
+    const std::int32_t sides[4][2] = {{b, l}, {l, a}, {a, q}, {q, b}};
+    for (const auto& side : sides) {
+      const std::int32_t u = side[0], v = side[1];
+      const bool has_s = s == u || s == v, has_t = t == u || t == v;
+      if (has_s && has_t) return true;
+      if ((has_s || has_t) && orient_filtered(p_[u], p_[v], p_[has_s ? t : s]) <= 0) return true;
+    }
+    return false;
   }
 
   // Resumes the nested search of e's certificate: outer = triangles left of e (cursor of e),

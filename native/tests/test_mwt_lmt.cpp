@@ -509,10 +509,20 @@ std::vector<MwtEdge> diamond_candidates(Points& p) {
 
 TEST(MwtLmt, LargerRandomSets) {
   std::mt19937_64 rng(31);
-  for (int n : {100, 300, 1000, 2000, -1500}) {
+  // -1500: clustered; -1: a lattice subset (ties everywhere, where LMT+ removes the most);
+  // -2: rows of integer points at uneven spacing (drilling-plan-like, as TSPLIB's pla*).
+  for (int n : {100, 300, 1000, 2000, -1500, -1, -2}) {
     Points p;
     if (n > 0) {
       p = random_points(rng, n);
+    } else if (n == -1) {
+      p = lattice_subset(rng, 1500, 50);
+      n = static_cast<int>(p.size());
+    } else if (n == -2) {
+      std::uniform_int_distribution<int> gap(1, 4);
+      for (int row = 0; row < 30; ++row)
+        for (int x = 0; x < 120; x += gap(rng)) p.push_back({double(x), double(3 * row)});
+      n = static_cast<int>(p.size());
     } else {  // clustered: 6 tight normal clusters in the unit square
       n = -n;
       std::normal_distribution<double> gauss(0.0, 0.01);
