@@ -416,6 +416,8 @@ class SourceSearch {
     hi += ref;
     if (lo > 2.0) lo -= 4.0;
     if (hi > 2.0) hi -= 4.0;
+    // Directions already dead stay dead: such a sector would add nothing when it activates.
+    if (dead_.covers_ccw(lo, hi)) return;
     const double activation = factor2 * std::max(r.d2, l.d2);
     push_pending({activation, static_cast<std::uint32_t>(sectors_.size())});
     sectors_.push_back({activation, lo, hi, lo_tag, hi_tag});
