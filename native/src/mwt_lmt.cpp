@@ -619,7 +619,12 @@ LmtStats lmt_skeleton(MwtGraph& graph, const Point* points, bool lmt_plus, Progr
   st.seconds_loop = since(t0);
   t0 = Clock::now();
   std::vector<std::uint8_t> maybe_crossed(graph.num_halfedges(), 1);
-  certain_pass(graph, points, !lmt_plus, maybe_crossed, threads, st.possible_lmt, st.certain_lmt,
+  // The uncrossed edges become Certain before LMT+, which then neither tests nor restacks them:
+  // they are in every MWT M (a triangulation is maximal, and the non-Impossible edges include
+  // M), and M's edges have LMT+ certificates within M (its own triangles, and for each side edge
+  // the M triangle beyond it), so M lies in LMT+'s greatest fixed point; the loop's end set,
+  // with them counted as certified, is still that fixed point.
+  certain_pass(graph, points, true, maybe_crossed, threads, st.possible_lmt, st.certain_lmt,
                Ticker{progress, b2, b3});
   st.seconds_certain = since(t0);
   st.possible_plus = st.possible_lmt;
