@@ -10,9 +10,13 @@ namespace optimaltin {
 
 namespace {
 
+// Boxes are exact min/max of input coordinates. Two segments that cross properly overlap with
+// positive length on each axis: the crossing point is inside both ranges, strictly inside the
+// range of a segment not parallel to that axis, and two segments parallel to one axis do not
+// cross. So boxes that only touch (everywhere on a grid) are never refined.
 struct Box {
   double x0, y0, x1, y1;
-  bool meets(const Box& o) const { return x0 <= o.x1 && o.x0 <= x1 && y0 <= o.y1 && o.y0 <= y1; }
+  bool meets(const Box& o) const { return x0 < o.x1 && o.x0 < x1 && y0 < o.y1 && o.y0 < y1; }
   Box merged(const Box& o) const {
     return {std::min(x0, o.x0), std::min(y0, o.y0), std::max(x1, o.x1), std::max(y1, o.y1)};
   }

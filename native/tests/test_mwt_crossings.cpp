@@ -125,3 +125,13 @@ TEST(MwtCrossings, ProgressExceptionReachesCaller) {
   EXPECT_THROW(crossed_segments(p.data(), seg, 2, tick), std::runtime_error);
   EXPECT_EQ(calls, 3);
 }
+
+TEST(MwtCrossings, AxisParallelAndTouchingBoxes) {
+  // A horizontal and a vertical segment (boxes of zero height and width) cross; segments whose
+  // boxes only touch do not.
+  const std::vector<Point> p = {{0, 1}, {2, 1}, {1, 0}, {1, 2}, {2, 2}, {3, 3}, {3, 2}, {4, 1}};
+  const std::vector<MwtEdge> seg = {{0, 1}, {2, 3}, {4, 5}, {6, 7}};
+  const std::vector<std::uint8_t> expected = {1, 1, 0, 0};
+  EXPECT_EQ(brute_force(p, seg), expected);
+  for (unsigned threads : {1u, 2u}) EXPECT_EQ(crossed_segments(p.data(), seg, threads), expected);
+}

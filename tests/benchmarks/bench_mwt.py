@@ -19,7 +19,8 @@ Sections (``--only tables|tsplib|speed``; all by default):
           as written): seconds, faces, non-simple faces, OPTIMAL; the total time.
   speed   uniform and normal (sigma 1) points at 1e4, 1e5, 1e6 (1e7 with ``--huge``): wall, the
           stage split, microseconds per point, peak memory per point, and our Delaunay of the
-          same points as the baseline of the ratio; THREADS = 1 and 2.
+          same points as the baseline of the ratio; THREADS = 1 and 2 (``--speed-sizes``,
+          ``--speed-kinds``, ``--speed-threads`` to pick, e.g. ``1e7``, ``uniform``, ``2``).
 
 Each measurement is printed and appended as one JSON object to docs/benchmarks/mwt.jsonl
 (``--jsonl`` to change; ``--quick`` for a short run that appends nothing unless asked).
@@ -222,17 +223,19 @@ class Bench:
         sizes = [10_000, 100_000] if a.quick else [10_000, 100_000, 1_000_000]
         if a.huge:
             sizes.append(10_000_000)
+        if a.speed_sizes:
+            sizes = a.speed_sizes
         print("\nSpeed and memory (one subprocess per run; peak = the whole process)")
         print(f"{'dataset':>8} {'n':>9} {'thr':>3} {'wall s':>8} {'us/pt':>7} {'x DT':>6} "
               f"{'peak MiB':>9} {'B/pt':>6} {'sort':>6} {'diam':>6} {'half':>6} {'lmt':>6} "
               f"{'lmt+':>6} {'cert':>6} {'faces':>6} {'OPT':>4}", flush=True)
-        for kind in ("uniform", "normal"):
+        for kind in a.speed_kinds:
             for n in sizes:
-                for threads in (1, 2):
+                for threads in a.speed_threads:
                     out, peak = run_child(dict(kind=kind, n=n, seed=[7, n], threads=threads,
-                                               delaunay=threads == 1))
+                                               delaunay=threads == a.speed_threads[0]))
                     st = out["stats"]
-                    if threads == 1:
+                    if threads == a.speed_threads[0]:
                         base = out["delaunay_s"]
                     growth = (out["vmhwm_mib"] - out["rss_before_mib"]) * 2**20 / n
                     rec = {"section": "speed", "dataset": kind, "n": n, "threads": threads,
@@ -257,6 +260,11 @@ def main():
     parser.add_argument("--only", choices=("tables", "tsplib", "speed"))
     parser.add_argument("--quick", action="store_true")
     parser.add_argument("--huge", action="store_true", help="also 1e7 points in the speed run")
+    parser.add_argument("--speed-sizes", type=lambda s: [int(float(v)) for v in s.split(",")],
+                        help="the speed run's sizes instead (e.g. 1e7)")
+    parser.add_argument("--speed-kinds", type=lambda s: s.split(","), default=["uniform", "normal"])
+    parser.add_argument("--speed-threads", type=lambda s: [int(v) for v in s.split(",")],
+                        default=[1, 2])
     parser.add_argument("--instances", type=int, default=25)
     parser.add_argument("--big-instances", type=int, default=3)
     parser.add_argument("--table-sizes", type=lambda s: [int(float(v)) for v in s.split(",")],
