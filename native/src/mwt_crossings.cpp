@@ -114,7 +114,8 @@ std::vector<std::uint8_t> crossed_segments(const Point* points,
       if (a == b || tree.box(a).meets(tree.box(b)))
         tasks.push_back({static_cast<std::uint32_t>(a), static_cast<std::uint32_t>(b)});
 
-  const unsigned nt = std::max(1u, std::min<unsigned>(threads, static_cast<unsigned>(tasks.size())));
+  const unsigned nt =
+      std::max(1u, std::min<unsigned>(threads, static_cast<unsigned>(tasks.size())));
   std::vector<std::vector<std::uint8_t>> marks(nt);
   std::atomic<std::size_t> next{0};
   run_on_threads(nt, [&](unsigned w, const std::atomic<bool>& stop) {

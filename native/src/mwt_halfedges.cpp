@@ -73,7 +73,8 @@ MwtGraph build_halfedges(const Point* points, std::size_t n, const std::vector<M
   }
   if (progress) progress->report(0.2);
   // Each source's slots sorted counter-clockwise (vertex ranges on `threads` threads).
-  const unsigned nt = std::max(1u, std::min<unsigned>(threads, static_cast<unsigned>(n / 1024 + 1)));
+  const unsigned nt =
+      std::max(1u, std::min<unsigned>(threads, static_cast<unsigned>(n / 1024 + 1)));
   run_on_threads(nt, [&](unsigned w, const std::atomic<bool>& stop) {
     struct Slot {
       std::int32_t target;

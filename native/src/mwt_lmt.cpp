@@ -93,7 +93,8 @@ class Scanner {
     // the half-turn after the next v->a). That edge starts the j-list of a->v. Vertex ranges
     // run on `threads` threads: each vertex writes the slots of its own edges' twins only.
     const std::size_t n = g.num_points;
-    const unsigned nt = std::max(1u, std::min<unsigned>(threads, static_cast<unsigned>(n / 1024 + 1)));
+    const unsigned nt =
+        std::max(1u, std::min<unsigned>(threads, static_cast<unsigned>(n / 1024 + 1)));
     run_on_threads(nt, [&](unsigned w, const std::atomic<bool>& stop) {
       const std::size_t lo = n * w / nt, hi = n * (w + 1) / nt;
       for (std::size_t v = lo; v < hi; ++v) {
