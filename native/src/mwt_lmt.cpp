@@ -553,23 +553,20 @@ class Lmt {
   bool plus_ = false;
 };
 
-// Counts (possible, certain) over the edges; with `mark`, sets the uncrossed possible ones
-// Certain (twins too). `maybe_crossed` (per half-edge) holds the segments to test: on the first
-// pass all, after it those it found crossed. The non-Impossible edges only ever lose members, so
-// an edge uncrossed once stays uncrossed, and an edge crossed later is crossed by one that was
-// crossed before.
-void certain_pass(MwtGraph& g, const Point* p, bool mark, std::vector<std::uint8_t>& maybe_crossed,
-                  unsigned threads, std::size_t& possible, std::size_t& certain,
-                  const Ticker& tick) {
+// Tests the Possible edges for crossings with the other non-Impossible ones and sets the
+// uncrossed ones Certain (twins too); counts (possible, certain) over the non-Impossible edges.
+// Certain edges (the hull, and those a previous pass found uncrossed) are not tested again: the
+// non-Impossible edges only ever lose members, so an edge uncrossed once stays uncrossed, and an
+// edge crossed later is crossed by one that was crossed (Possible) before.
+void certain_pass(MwtGraph& g, const Point* p, unsigned threads, std::size_t& possible,
+                  std::size_t& certain, const Ticker& tick) {
   std::vector<std::uint32_t> half;  // primary half-edges tested
   std::vector<MwtEdge> seg;
-  std::size_t known = 0;            // hull edges and edges uncrossed before
+  certain = 0;
   for (std::uint32_t h = 0; h < g.num_halfedges(); ++h) {
     if (h > g.twin[h] || g.status[h] == kImp) continue;
-    if (g.hull[h] || g.hull[g.twin[h]] || !maybe_crossed[h]) {
-      ++known;
-      if (mark && g.status[h] != EdgeStatus::Certain)
-        g.status[h] = g.status[g.twin[h]] = EdgeStatus::Certain;
+    if (g.status[h] == EdgeStatus::Certain) {
+      ++certain;
       continue;
     }
     half.push_back(h);
@@ -578,14 +575,12 @@ void certain_pass(MwtGraph& g, const Point* p, bool mark, std::vector<std::uint8
   std::vector<std::uint8_t> crossed =
       crossed_segments(p, seg, threads, [&tick](double f) { tick(f); });
   possible = 0;
-  certain = known;
   for (std::size_t k = 0; k < seg.size(); ++k) {
-    maybe_crossed[half[k]] = crossed[k];
     if (crossed[k]) {
       ++possible;
     } else {
       ++certain;
-      if (mark) g.status[half[k]] = g.status[g.twin[half[k]]] = EdgeStatus::Certain;
+      g.status[half[k]] = g.status[g.twin[half[k]]] = EdgeStatus::Certain;
     }
   }
 }
@@ -619,14 +614,12 @@ LmtStats lmt_skeleton(MwtGraph& graph, const Point* points, bool lmt_plus, Progr
   st.cpu_seconds_loop = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
   st.seconds_loop = since(t0);
   t0 = Clock::now();
-  std::vector<std::uint8_t> maybe_crossed(graph.num_halfedges(), 1);
   // The uncrossed edges become Certain before LMT+, which then neither tests nor restacks them:
   // they are in every MWT M (a triangulation is maximal, and the non-Impossible edges include
   // M), and M's edges have LMT+ certificates within M (its own triangles, and for each side edge
   // the M triangle beyond it), so M lies in LMT+'s greatest fixed point; the loop's end set,
   // with them counted as certified, is still that fixed point.
-  certain_pass(graph, points, true, maybe_crossed, threads, st.possible_lmt, st.certain_lmt,
-               Ticker{progress, b2, b3});
+  certain_pass(graph, points, threads, st.possible_lmt, st.certain_lmt, Ticker{progress, b2, b3});
   st.seconds_certain = since(t0);
   st.possible_plus = st.possible_lmt;
   st.certain_plus = st.certain_lmt;
@@ -636,7 +629,7 @@ LmtStats lmt_skeleton(MwtGraph& graph, const Point* points, bool lmt_plus, Progr
     lmt.loop(true, Ticker{progress, b3, b4});
     st.seconds_plus = since(t0);
     t0 = Clock::now();
-    certain_pass(graph, points, true, maybe_crossed, threads, st.possible_plus, st.certain_plus,
+    certain_pass(graph, points, threads, st.possible_plus, st.certain_plus,
                  Ticker{progress, b4, 1.0});
     st.seconds_certain += since(t0);
   }
