@@ -121,6 +121,7 @@ std::vector<std::uint8_t> crossed_segments(const Point* points,
   run_on_threads(nt, [&](unsigned w, const std::atomic<bool>& stop) {
     std::vector<std::uint8_t>& mine = w == 0 ? crossed : marks[w];
     if (w != 0) mine.assign(ns, 0);
+    if (w == 0 && tick) tick(0.0);  // however the tasks fall, a cancel is seen
     for (;;) {
       if (stop.load(std::memory_order_relaxed)) return;
       const std::size_t i = next.fetch_add(1, std::memory_order_relaxed);

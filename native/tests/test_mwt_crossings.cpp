@@ -118,11 +118,22 @@ TEST(MwtCrossings, ProgressExceptionReachesCaller) {
   p = hilbert_sorted(p);
   std::vector<MwtEdge> seg;
   for (int s = 0; s + 5 < 3000; ++s) seg.push_back({s, s + 5});
+  // The calling thread ticks at least once, however the tasks fall to the threads.
+  for (unsigned threads : {1u, 2u}) {
+    int calls = 0;
+    auto tick = [&calls](double) {
+      ++calls;
+      throw std::runtime_error("stop");
+    };
+    EXPECT_THROW(crossed_segments(p.data(), seg, threads, tick), std::runtime_error);
+    EXPECT_EQ(calls, 1);
+  }
+  // A callback that throws later, on one thread: the tasks stop there.
   int calls = 0;
-  auto tick = [&calls](double) {
+  auto later = [&calls](double) {
     if (++calls == 3) throw std::runtime_error("stop");
   };
-  EXPECT_THROW(crossed_segments(p.data(), seg, 2, tick), std::runtime_error);
+  EXPECT_THROW(crossed_segments(p.data(), seg, 1, later), std::runtime_error);
   EXPECT_EQ(calls, 3);
 }
 
