@@ -242,6 +242,24 @@ def test_fallback_value_counts_each_face_from_the_heuristic_tin(hull_minima):
     assert faces_seen > 20
 
 
+def test_flip_heuristic_seeds():
+    from optimal_tin.core import _native
+    from optimal_tin.core.order_k import vertex_rank
+    rng = np.random.default_rng(4)
+    xy, z = rng.random((800, 2)), rng.random(800)
+    rank = vertex_rank(z)
+    tri, he = _native.delaunay(xy)
+    everywhere, _ = _native.flip_minima_heuristic(xy, rank, tri, he, 2, False)
+    seeded, _ = _native.flip_minima_heuristic(xy, rank, tri, he, 2, False,
+                                              seeds=np.arange(800, dtype=np.int32))
+    assert np.array_equal(seeded, everywhere)
+    nowhere, _ = _native.flip_minima_heuristic(xy, rank, tri, he, 2, False,
+                                               seeds=np.zeros(0, np.int32))
+    assert np.array_equal(nowhere, tri)
+    with pytest.raises(ValueError, match="seed out of range"):
+        _native.flip_minima_heuristic(xy, rank, tri, he, 2, False, seeds=np.array([800]))
+
+
 def test_coupled_objective_too_large_keeps_the_delaunay_tin_and_says_so(monkeypatch):
     import optimal_tin.core.order_k as orderk_module
     monkeypatch.setattr(orderk_module, "MAX_INTEGER_PROGRAM_TRIANGLES", 10)

@@ -1,5 +1,6 @@
 // Flip heuristic for fewer local minima (optimaltin/flip_heuristic.hpp).
 #include <cmath>
+#include <vector>
 
 #include "callbacks.hpp"
 #include "optimaltin/flip_heuristic.hpp"
@@ -8,7 +9,8 @@ void bind_flip(py::module_& m) {
   m.def(
       "flip_minima_heuristic",
       [](PointArray xy, IndexArray rank, IndexArray triangles, IndexArray halfedges, int k,
-         bool hull_minima, py::object progress, py::object is_canceled, bool two_flips) {
+         bool hull_minima, py::object progress, py::object is_canceled, bool two_flips,
+         py::object seeds) {
         const auto* points = as_points(xy, "xy");
         std::size_t n = static_cast<std::size_t>(xy.shape(0));
         for (std::size_t i = 0; i < n; ++i)
@@ -24,12 +26,19 @@ void bind_flip(py::module_& m) {
         optimaltin::Triangulation dt;
         dt.triangles.assign(triangles.data(), triangles.data() + triangles.size());
         dt.halfedges.assign(halfedges.data(), halfedges.data() + halfedges.size());
+        std::vector<std::int32_t> seed_list;
+        if (!seeds.is_none()) {
+          auto array = seeds.cast<IndexArray>();
+          if (array.ndim() != 1) throw py::value_error("seeds must have shape (s,)");
+          seed_list.assign(array.data(), array.data() + array.size());
+        }
         auto monitor = make_progress(progress, is_canceled);
         optimaltin::Triangulation out;
         {
           py::gil_scoped_release release;
           out = optimaltin::flip_minima_heuristic(points, rank.data(), n, dt, k, hull_minima,
-                                                  monitor, two_flips);
+                                                  monitor, two_flips,
+                                                  seeds.is_none() ? nullptr : &seed_list);
         }
         auto m3 = static_cast<py::ssize_t>(out.size());
         return py::make_tuple(to_numpy(std::move(out.triangles), {m3, 3}),
@@ -38,7 +47,8 @@ void bind_flip(py::module_& m) {
       py::arg("xy"), py::arg("rank"), py::arg("triangles"), py::arg("halfedges"), py::arg("k"),
       py::arg("hull_minima"), py::arg("progress") = py::none(),
       py::arg("is_canceled") = py::none(), py::arg("two_flips") = true,
+      py::arg("seeds") = py::none(),
       "Flip heuristic (de Kok et al.): fewer local minima, keeping an order-k triangulation.\n"
       "rank: int32 (n,) position of each point in (z, index) order; triangles/halfedges: the\n"
-      "Delaunay triangulation. Returns (triangles int32 (m, 3) ccw, halfedges int32 (3m,)).");
+      "Delaunay triangulation; seeds: int32 (s,) the minima to work on (all when None).\nReturns (triangles int32 (m, 3) ccw, halfedges int32 (3m,)).");
 }

@@ -101,8 +101,11 @@ class FlipHeuristic {
     }
   }
 
-  Triangulation run() {
-    for (std::size_t v = 0; v < out_.size(); ++v) push(static_cast<std::int32_t>(v));
+  Triangulation run(const std::vector<std::int32_t>* seeds) {
+    if (seeds)
+      for (std::int32_t v : *seeds) push(v);
+    else
+      for (std::size_t v = 0; v < out_.size(); ++v) push(static_cast<std::int32_t>(v));
     std::size_t done = 0;
     while (!queue_.empty()) {
       std::int32_t v = queue_.front();
@@ -341,9 +344,12 @@ class FlipHeuristic {
 
 Triangulation flip_minima_heuristic(const Point* points, const std::int32_t* rank, std::size_t n,
                                     const Triangulation& dt, int k, bool hull_minima,
-                                    Progress& progress, bool two_flips) {
+                                    Progress& progress, bool two_flips,
+                                    const std::vector<std::int32_t>* seeds) {
   validate(points, rank, n, dt, k);
-  return FlipHeuristic(points, rank, n, dt, k, hull_minima, two_flips, progress).run();
+  if (seeds)
+    for (std::int32_t v : *seeds) require(v >= 0 && static_cast<std::size_t>(v) < n, "seed out of range");
+  return FlipHeuristic(points, rank, n, dt, k, hull_minima, two_flips, progress).run(seeds);
 }
 
 }  // namespace optimaltin

@@ -214,6 +214,44 @@ TEST(FlipHeuristic, RejectsInputThatIsNotDelaunay) {
   EXPECT_THROW(run(s, -1, false), std::invalid_argument);
 }
 
+TEST(FlipHeuristic, SeedsChooseWhereItStarts) {
+  Terrain s = random_terrain(700, 17);
+  Progress quiet;
+  auto seeded = [&](const std::vector<std::int32_t>& seeds) {
+    return flip_minima_heuristic(s.xy.data(), s.rank.data(), s.xy.size(), s.dt, 3, false, quiet,
+                                 true, &seeds);
+  };
+  std::vector<std::int32_t> all(s.xy.size()), left;
+  for (std::size_t v = 0; v < all.size(); ++v) {
+    all[v] = static_cast<std::int32_t>(v);
+    if (s.xy[v].x < 0.5) left.push_back(static_cast<std::int32_t>(v));
+  }
+  Triangulation everywhere = run(s, 3, false);
+  EXPECT_EQ(seeded(all).triangles, everywhere.triangles);
+  Triangulation nowhere = seeded({});
+  EXPECT_EQ(nowhere.triangles, s.dt.triangles);
+  EXPECT_EQ(nowhere.halfedges, s.dt.halfedges);
+  // Only the left half is worked on: its minima go down, the right half keeps most of its own.
+  Triangulation half = seeded(left);
+  expect_valid_order_k(s, half, 3);
+  auto minima_where = [&](const Triangulation& t, bool left_side) {
+    std::vector<std::uint8_t> lower(s.xy.size(), 0);
+    for (std::size_t i = 0; i < t.triangles.size(); ++i) {
+      std::int32_t a = t.triangles[i], b = t.triangles[next_halfedge(static_cast<std::int32_t>(i))];
+      lower[s.rank[a] > s.rank[b] ? a : b] = 1;
+    }
+    auto hull = hull_vertices(t, s.xy.size());
+    std::size_t count = 0;
+    for (std::size_t v = 0; v < s.xy.size(); ++v)
+      count += !lower[v] && !hull[v] && (s.xy[v].x < 0.5) == left_side;
+    return count;
+  };
+  EXPECT_LT(minima_where(half, true), minima_where(s.dt, true));
+  EXPECT_GT(minima_where(half, false), minima_where(everywhere, false));
+  std::vector<std::int32_t> bad = {static_cast<std::int32_t>(s.xy.size())};
+  EXPECT_THROW(seeded(bad), std::invalid_argument);
+}
+
 TEST(FlipHeuristic, CancelIsHonoured) {
   Terrain s = random_terrain(20000, 13);
   Progress cancel([](double) { return false; }, std::chrono::milliseconds(0));

@@ -281,8 +281,12 @@ class _Fallback:
     def _heuristic(self):
         xy, rank, k, objective, hull_minima, result = self.args
         if self.heuristic is None:
+            # Only the faces' tokens are read off its TIN: the heuristic starts from them.
+            tokens = [f["tokens"] for f in result["hard_faces"]]
+            seeds = np.unique(np.concatenate(tokens)) if tokens else np.zeros(0, np.int32)
             self.heuristic = _native.flip_minima_heuristic(
-                xy, rank, result["dt_triangles"], result["dt_halfedges"], k, bool(hull_minima))
+                xy, rank, result["dt_triangles"], result["dt_halfedges"], k, bool(hull_minima),
+                seeds=seeds.astype(np.int32))
         return self.heuristic
 
     def _share_out(self):

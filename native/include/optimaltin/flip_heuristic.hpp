@@ -27,6 +27,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <vector>
 
 #include "optimaltin/delaunay.hpp"
 #include "optimaltin/predicates.hpp"
@@ -39,8 +40,11 @@ namespace optimaltin {
 // std::invalid_argument. Returns a triangulation of the same points with the same array
 // conventions and the same number of triangles, every triangle of order <= k, and at most as many
 // counted local minima as `dt`. Deterministic. Canceled when `progress` asks for it.
+// seeds: the minima to work on first (all vertices when null); the minima that the moves
+// create are worked on too. Ids out of range: std::invalid_argument.
 Triangulation flip_minima_heuristic(const Point* points, const std::int32_t* rank, std::size_t n,
                                     const Triangulation& dt, int k, bool hull_minima,
-                                    Progress& progress, bool two_flips = true);
+                                    Progress& progress, bool two_flips = true,
+                                    const std::vector<std::int32_t>* seeds = nullptr);
 
 }  // namespace optimaltin
