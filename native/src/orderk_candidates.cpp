@@ -91,8 +91,7 @@ class Sweeper {
  public:
   Sweeper(const Point* points, const Adjacency& adj, const EdgeMap& map, std::size_t n, int k,
           const std::vector<std::int32_t>* boundary = nullptr)
-      : p_(points), adj_(adj), map_(map), k_(k), mark_(n, 0), outside_(n, 0), queued_(n, 0),
-        empty_mark_(n, 0), side_stamp_(n, 0), side_(n, 0), key_(n), key_err_(n) {
+      : p_(points), adj_(adj), map_(map), k_(k), seen_(n) {
     if (boundary) boundary_.emplace_back(points, *boundary);
   }
 
@@ -103,8 +102,8 @@ class Sweeper {
                EdgeResult& out) {
     edge_a_ = a, edge_b_ = b;
     closed_disk(a, b, seed);
-    sweep(a, b, right_, right_before_);
-    sweep(b, a, left_, left_before_);
+    sweep(a, b, disk_right_, frontier_right_, right_, right_before_);
+    sweep(b, a, disk_left_, frontier_left_, left_, left_before_);
     std::size_t triangles = out.orders.size(), edges = out.edges.size();
     int right = exterior == kRightExterior ? -1 : emit(a, b, right_, right_before_, left_, out);
     int left = exterior == kLeftExterior ? -1 : emit(b, a, left_, left_before_, right_, out);
@@ -122,10 +121,16 @@ class Sweeper {
   }
 
  private:
+  // A point of the current sweep with its pencil parameter as an interval [lo, hi] that holds
+  // the exact value (lo = -inf, hi = inf when the floating-point bound cannot be trusted).
+  struct Keyed {
+    double lo, hi;
+    std::int32_t v;
+  };
   // The pencil parameter of a right point p of a -> b, t = (p-a).(p-b) / (2 |det(a, b, p)|)
   // (the centre of C(a, b, p) is the midpoint plus t times the right normal), in floating point
-  // with a rigorous bound on its error; key_err is infinite when the bound cannot be trusted.
-  void set_key(std::int32_t a, std::int32_t b, std::int32_t p) {
+  // with a rigorous bound on its error (the last 4 eps |t| cover the rounding of t +- err).
+  Keyed keyed(std::int32_t a, std::int32_t b, std::int32_t p) const {
     constexpr double eps = 1.1102230246251565e-16;
     const Point &pa = p_[a], &pb = p_[b], &pp = p_[p];
     double ux = pp.x - pa.x, uy = pp.y - pa.y, vx = pp.x - pb.x, vy = pp.y - pb.y;
@@ -135,103 +140,120 @@ class Sweeper {
     double d = 2.0 * (r - l), d_perm = 2.0 * (std::fabs(l) + std::fabs(r));
     double n_err = 6 * eps * n_perm, d_err = 6 * eps * d_perm;
     double t = n / d;
-    key_[p] = t;
     bool trusted = d_perm > 1e-250 && d_perm < 1e250 && n_perm < 1e250 && d_err < 0.25 * d;
-    key_err_[p] = trusted ? (n_err + std::fabs(t) * d_err) * 1.34 / d + 2 * eps * std::fabs(t)
-                          : std::numeric_limits<double>::infinity();
+    if (!trusted) return {-std::numeric_limits<double>::infinity(),
+                          std::numeric_limits<double>::infinity(), p};
+    double err = (n_err + std::fabs(t) * d_err) * 1.34 / d + 6 * eps * std::fabs(t);
+    return {t - err, t + err, p};
   }
   // Exact pencil order for the right side of a -> b: is t_p < t_q (p strictly inside C(a, b, q))?
-  // The keys decide when their error intervals are apart; otherwise the in-circle predicate.
-  bool earlier(std::int32_t a, std::int32_t b, std::int32_t p, std::int32_t q) const {
-    double e = key_err_[p] + key_err_[q];
-    if (key_[p] + e < key_[q]) return true;
-    if (key_[q] + e < key_[p]) return false;
-    return incircle_filtered(p_[b], p_[a], p_[q], p_[p]) > 0;
+  // The intervals decide when they are apart; otherwise the in-circle predicate.
+  bool earlier(std::int32_t a, std::int32_t b, const Keyed& p, const Keyed& q) const {
+    if (p.hi < q.lo) return true;
+    if (q.hi < p.lo) return false;
+    return incircle_filtered(p_[b], p_[a], p_[q.v], p_[p.v]) > 0;
   }
-  bool same_time(std::int32_t a, std::int32_t b, std::int32_t p, std::int32_t q) const {
-    if (std::fabs(key_[p] - key_[q]) > key_err_[p] + key_err_[q]) return false;
-    return incircle_filtered(p_[b], p_[a], p_[q], p_[p]) == 0;
+  bool same_time(std::int32_t a, std::int32_t b, const Keyed& p, const Keyed& q) const {
+    if (p.hi < q.lo || q.hi < p.lo) return false;
+    return incircle_filtered(p_[b], p_[a], p_[q.v], p_[p.v]) == 0;
   }
-  // Is p right of a -> b? Each point's side of the current edge is computed once (the two
-  // sweeps ask with a and b swapped).
-  bool right_of(std::int32_t a, std::int32_t b, std::int32_t p) {
-    if (side_stamp_[p] != stamp_) {
-      side_stamp_[p] = stamp_;
-      side_[p] = static_cast<std::int8_t>(orient_filtered(p_[edge_a_], p_[edge_b_], p_[p]));
+  // What the sweeps of the current edge know of a point, in one place (one cache line per
+  // point): valid when `stamp` is the edge's, else nothing is known yet.
+  enum : std::uint8_t { kInside = 1, kFrontier = 2, kQueued = 4, kSideKnown = 8, kEmpty = 16 };
+  struct Seen {
+    std::uint32_t stamp = 0;
+    std::int8_t side = 0;  // orient(edge_a_, edge_b_, p), once kSideKnown
+    std::uint8_t flags = 0;
+  };
+  Seen& seen(std::int32_t p) {
+    Seen& s = seen_[p];
+    if (s.stamp != stamp_) s.stamp = stamp_, s.flags = 0;
+    return s;
+  }
+  // The side of p of the current edge (computed once: the two sweeps ask with a and b swapped).
+  int side_of(std::int32_t p) {
+    Seen& s = seen(p);
+    if (!(s.flags & kSideKnown)) {
+      s.side = static_cast<std::int8_t>(orient_filtered(p_[edge_a_], p_[edge_b_], p_[p]));
+      s.flags |= kSideKnown;
     }
-    return a == edge_a_ ? side_[p] < 0 : side_[p] > 0;
+    return s.side;
+  }
+  // Is p right of a -> b, for the current edge in either direction?
+  bool right_of(std::int32_t a, std::int32_t p) {
+    return a == edge_a_ ? side_of(p) < 0 : side_of(p) > 0;
   }
 
   // The points inside or on the circle through a, b, w (a Delaunay walk restricted to the disk),
-  // and the Delaunay neighbours of the disk outside it (where both sweeps start).
+  // and the Delaunay neighbours of the disk outside it (where both sweeps start), each split by
+  // side of a -> b (a and b themselves are in neither list).
   void closed_disk(std::int32_t a, std::int32_t b, std::int32_t w) {
     ++stamp_;
     disk_.clear();
-    frontier_.clear();
+    for (auto* list : {&disk_right_, &disk_left_, &frontier_right_, &frontier_left_}) list->clear();
     const Point *c0 = &p_[a], *c1 = &p_[b], *c2 = &p_[w];
     if (orient_filtered(*c0, *c1, *c2) < 0) std::swap(c1, c2);
-    for (std::int32_t v : {a, b, w}) mark_[v] = stamp_, disk_.push_back(v);
+    for (std::int32_t v : {a, b, w}) seen(v).flags |= kInside, disk_.push_back(v);
     for (std::size_t i = 0; i < disk_.size(); ++i)
       for (const std::int32_t* q = adj_.begin(disk_[i]); q != adj_.end(disk_[i]); ++q) {
-        if (mark_[*q] == stamp_ || outside_[*q] == stamp_) continue;
-        if (incircle_filtered(*c0, *c1, *c2, p_[*q]) >= 0) {
-          mark_[*q] = stamp_;
-          disk_.push_back(*q);
-        } else {
-          outside_[*q] = stamp_;
-          frontier_.push_back(*q);
-        }
+        Seen& s = seen(*q);
+        if (s.flags & (kInside | kFrontier)) continue;
+        bool inside = incircle_filtered(*c0, *c1, *c2, p_[*q]) >= 0;
+        s.flags |= inside ? kInside : kFrontier;
+        if (inside) disk_.push_back(*q);
+        int side = side_of(*q);
+        if (side == 0) continue;  // on the line ab: on neither side
+        (inside ? (side < 0 ? disk_right_ : disk_left_)
+                : (side < 0 ? frontier_right_ : frontier_left_)).push_back(*q);
       }
+    if (int side = side_of(w)) (side < 0 ? disk_right_ : disk_left_).push_back(w);
   }
 
   // The right side of a -> b in pencil order, up to the first group with more than k points
-  // before it. before[i] = number of listed points strictly earlier than list[i].
-  void sweep(std::int32_t a, std::int32_t b, std::vector<std::int32_t>& list,
+  // before it. before[i] = number of listed points strictly earlier than list[i]. disk and
+  // frontier: the right points of closed_disk's two lists.
+  void sweep(std::int32_t a, std::int32_t b, const std::vector<std::int32_t>& disk,
+             const std::vector<std::int32_t>& frontier, std::vector<Keyed>& list,
              std::vector<std::int32_t>& before) {
     list.clear();
     before.clear();
-    for (std::int32_t v : disk_)
-      if (v != a && v != b && right_of(a, b, v)) list.push_back(v), set_key(a, b, v);
-    std::sort(list.begin(), list.end(),
-              [&](std::int32_t p, std::int32_t q) { return earlier(a, b, p, q); });
+    for (std::int32_t v : disk) list.push_back(keyed(a, b, v));
+    auto in_order = [&](const Keyed& p, const Keyed& q) { return earlier(a, b, p, q); };
+    std::sort(list.begin(), list.end(), in_order);
     for (std::size_t i = 0; i < list.size(); ++i)
       before.push_back(i > 0 && same_time(a, b, list[i], list[i - 1]) ? before[i - 1]
                                                                        : static_cast<int>(i));
-    ++queue_stamp_;
-    heap_.clear();
-    auto later = [&](std::int32_t p, std::int32_t q) { return earlier(a, b, q, p); };
-    for (std::int32_t v : frontier_)
-      if (right_of(a, b, v)) {
-        queued_[v] = queue_stamp_;
-        set_key(a, b, v);
-        heap_.push_back(v);
-      }
-    std::make_heap(heap_.begin(), heap_.end(), later);
-    while (!heap_.empty()) {
-      std::int32_t p = heap_.front();
-      int count = !list.empty() && same_time(a, b, p, list.back())
+    // Best-first over the points queued so far; few are queued and fewer taken (k + 1 groups),
+    // so the earliest is found by a scan rather than kept in a heap.
+    queue_.clear();
+    for (std::int32_t v : frontier) seen(v).flags |= kQueued, queue_.push_back(keyed(a, b, v));
+    while (!queue_.empty()) {
+      std::size_t best = 0;
+      for (std::size_t i = 1; i < queue_.size(); ++i)
+        if (earlier(a, b, queue_[i], queue_[best])) best = i;
+      const Keyed top = queue_[best];
+      int count = !list.empty() && same_time(a, b, top, list.back())
                       ? before.back()
                       : static_cast<int>(list.size());
       if (count > k_) break;
-      std::pop_heap(heap_.begin(), heap_.end(), later);
-      heap_.pop_back();
-      mark_[p] = stamp_;
-      list.push_back(p);
+      queue_[best] = queue_.back();
+      queue_.pop_back();
+      list.push_back(top);
       before.push_back(count);
-      for (const std::int32_t* q = adj_.begin(p); q != adj_.end(p); ++q)
-        if (mark_[*q] != stamp_ && queued_[*q] != queue_stamp_ && right_of(a, b, *q)) {
-          queued_[*q] = queue_stamp_;
-          set_key(a, b, *q);
-          heap_.push_back(*q);
-          std::push_heap(heap_.begin(), heap_.end(), later);
-        }
+      seen(top.v).flags |= kInside;
+      for (const std::int32_t* q = adj_.begin(top.v); q != adj_.end(top.v); ++q) {
+        if (seen(*q).flags & (kInside | kQueued) || !right_of(a, *q)) continue;
+        seen(*q).flags |= kQueued;
+        queue_.push_back(keyed(a, b, *q));
+      }
     }
   }
 
   // Which listed right points r make an empty triangle (a, b, r): the staircase minima in
   // (angle at a, angle at b).
-  void empty_triangles(std::int32_t a, std::int32_t b, const std::vector<std::int32_t>& list) {
-    order_.assign(list.begin(), list.end());
+  void empty_triangles(std::int32_t a, std::int32_t b, const std::vector<Keyed>& list) {
+    order_.clear();
+    for (const Keyed& r : list) order_.push_back(r.v);
     auto smaller_at_b = [&](std::int32_t p, std::int32_t q) {
       return orient_filtered(p_[b], p_[p], p_[q]) > 0;
     };
@@ -239,30 +261,29 @@ class Sweeper {
       int s = orient_filtered(p_[a], p_[p], p_[q]);
       return s < 0 || (s == 0 && smaller_at_b(p, q));
     });
-    ++empty_stamp_;
     std::int32_t best = -1;
     for (std::int32_t r : order_)
       if (best < 0 || smaller_at_b(r, best)) {
         best = r;
-        empty_mark_[r] = empty_stamp_;
+        seen(r).flags |= kEmpty;
       }
   }
 
   // Admissible triangles on the right of a -> b; `other` is the sweep of b -> a.
   // Returns how many there are.
-  int emit(std::int32_t a, std::int32_t b, const std::vector<std::int32_t>& list,
-           const std::vector<std::int32_t>& before, const std::vector<std::int32_t>& other,
+  int emit(std::int32_t a, std::int32_t b, const std::vector<Keyed>& list,
+           const std::vector<std::int32_t>& before, const std::vector<Keyed>& other,
            EdgeResult& out) {
     int found = 0;
     empty_triangles(a, b, list);
     std::size_t inside = other.size();  // prefix of `other` strictly inside C(a, b, r)
     for (std::size_t i = 0; i < list.size(); ++i) {
-      std::int32_t r = list[i];
+      std::int32_t r = list[i].v;
       while (inside > 0 &&
-             incircle_filtered(p_[b], p_[a], p_[r], p_[other[inside - 1]]) <= 0)
+             incircle_filtered(p_[b], p_[a], p_[r], p_[other[inside - 1].v]) <= 0)
         --inside;
       int order = before[i] + static_cast<int>(inside);
-      if (order > k_ || empty_mark_[r] != empty_stamp_) continue;
+      if (order > k_ || !(seen(r).flags & kEmpty)) continue;
       if (!boundary_.empty() && (boundary_[0].crosses(a, r) || boundary_[0].crosses(r, b))) continue;
       ++found;
       // Counter-clockwise (b, a, r); record once, from the edge of its two smaller vertices.
@@ -281,13 +302,12 @@ class Sweeper {
   const Adjacency& adj_;
   const EdgeMap& map_;
   int k_;
-  std::vector<std::uint32_t> mark_, outside_, queued_, empty_mark_, side_stamp_;
-  std::uint32_t stamp_ = 0, queue_stamp_ = 0, empty_stamp_ = 0;
+  std::vector<Seen> seen_;
+  std::uint32_t stamp_ = 0;
   std::int32_t edge_a_ = -1, edge_b_ = -1;  // the edge being swept
-  std::vector<std::int8_t> side_;           // orientation of (edge_a_, edge_b_, p)
-  std::vector<double> key_, key_err_;  // pencil parameter of the points of the current sweep
-  std::vector<std::int32_t> disk_, frontier_, heap_, order_, right_, right_before_, left_,
-      left_before_;
+  std::vector<std::int32_t> disk_, disk_right_, disk_left_, frontier_right_, frontier_left_, order_,
+      right_before_, left_before_;
+  std::vector<Keyed> queue_, right_, left_;
   std::vector<SegmentIndex> boundary_;  // the polygon's boundary (empty for a point set)
 };
 
