@@ -67,7 +67,7 @@ void validate(const Point* points, const std::int32_t* rank, std::size_t n,
             "inconsistent halfedges");
   }
   for (std::size_t i = 0; i < m3; i += 3)
-    require(orient(points[t[i]], points[t[i + 1]], points[t[i + 2]]) > 0,
+    require(orient_filtered(points[t[i]], points[t[i + 1]], points[t[i + 2]]) > 0,
             "triangles must be counter-clockwise and non-degenerate");
   // Euler: a triangulation of n points with `hull` boundary edges has 2n - hull - 2 triangles.
   require(m3 / 3 + hull + 2 == 2 * n, "not a triangulation of the plane point set");

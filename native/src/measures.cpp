@@ -43,7 +43,7 @@ bool locally_delaunay(const Point* points, const std::int32_t* triangles,
     std::size_t t = e / 3;
     std::int32_t apex = triangles[3 * (twin / 3) + (twin % 3 + 2) % 3];  // start of prev(twin)
     const std::int32_t* v = triangles + 3 * t;
-    if (incircle(points[v[0]], points[v[1]], points[v[2]], points[apex]) > 0) return false;
+    if (incircle_filtered(points[v[0]], points[v[1]], points[v[2]], points[apex]) > 0) return false;
   }
   return true;
 }

@@ -104,18 +104,24 @@ class Sweeper {
     closed_disk(a, b, seed);
     sweep(a, b, disk_right_, frontier_right_, right_, right_before_);
     sweep(b, a, disk_left_, frontier_left_, left_, left_before_);
-    std::size_t triangles = out.orders.size(), edges = out.edges.size();
-    int right = exterior == kRightExterior ? -1 : emit(a, b, right_, right_before_, left_, out);
-    int left = exterior == kLeftExterior ? -1 : emit(b, a, left_, left_before_, right_, out);
     // An edge is in a triangulation only with a triangle on each side (a hull edge has nothing
     // outside, and finds nothing there; a polygon's boundary edge needs one inside only):
-    // without one, nothing found here can be used, so the search does not go on from it.
-    bool hull = boundary_.empty() && (right == 0 ? right_.empty() : left == 0 ? left_.empty() : false);
-    if ((right == 0 || left == 0) && !hull) {
-      out.triangles.resize(3 * triangles);
-      out.orders.resize(triangles);
-      out.edges.resize(edges);
-      return false;
+    // without one, nothing found here can be used, so the search does not go on from it. The
+    // side away from the seed goes first: the seed's side has the seed triangle, so that is the
+    // side that most often has none, and then the other is not emitted at all.
+    std::size_t triangles = out.orders.size(), edges = out.edges.size();
+    bool right_first = side_of(seed) >= 0;
+    for (bool right_side : {right_first, !right_first}) {
+      if (exterior == (right_side ? kRightExterior : kLeftExterior)) continue;
+      int found = right_side ? emit(a, b, right_, right_before_, left_, out)
+                             : emit(b, a, left_, left_before_, right_, out);
+      bool outside_hull = boundary_.empty() && (right_side ? right_ : left_).empty();
+      if (found == 0 && !outside_hull) {
+        out.triangles.resize(3 * triangles);
+        out.orders.resize(triangles);
+        out.edges.resize(edges);
+        return false;
+      }
     }
     return true;
   }
