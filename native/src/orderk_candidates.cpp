@@ -33,6 +33,7 @@
 #include <vector>
 
 #include "optimaltin/edge_map.hpp"
+#include "optimaltin/parallel.hpp"
 #include "optimaltin/segment_index.hpp"
 #include "optimaltin/orderk.hpp"
 
@@ -292,10 +293,14 @@ class Sweeper {
       if (order > k_ || !(seen(r).flags & kEmpty)) continue;
       if (!boundary_.empty() && (boundary_[0].crosses(a, r) || boundary_[0].crosses(r, b))) continue;
       ++found;
+      // Its other sides go on only when one is new (with both known, the merge has nothing to
+      // add). The map is only read while sweeps run (edges are added between rounds).
+      std::int32_t ar = map_.find(a, r), rb = map_.find(r, b);
+      if (ar < 0 || rb < 0) {
+        out.edges.push_back({a, r, b, ar});
+        out.edges.push_back({r, b, a, rb});
+      }
       // Counter-clockwise (b, a, r); record once, from the edge of its two smaller vertices.
-      // The map is only read while sweeps run (edges are added between rounds).
-      out.edges.push_back({a, r, b, map_.find(a, r)});
-      out.edges.push_back({r, b, a, map_.find(r, b)});
       if (r > a && r > b) {
         out.triangles.insert(out.triangles.end(), {b, a, r});
         out.orders.push_back(order);
@@ -389,30 +394,34 @@ class Enumerator {
   // Sweeps the pending edges until no new edge appears.
   OrderKCandidates close(Progress& progress) {
     constexpr std::size_t kRound = 1 << 15;  // edges per round, whatever the thread count
-    std::size_t threads = sweepers_.size();
-    std::vector<EdgeResult> results(threads);
+    // A round is cut into blocks that the threads take in turn: they work on nearby edges (a
+    // Hilbert order), so they share the points and the graph in cache. Results are kept per
+    // block and merged in block order, the same for any thread count.
+    constexpr std::size_t kBlock = 256;
+    std::vector<EdgeResult> results(kRound / kBlock);
     for (std::size_t begin = 0; begin < seed_.size();) {
       std::size_t end = std::min(seed_.size(), begin + kRound);
-      std::size_t per = (end - begin + threads - 1) / threads;
-      auto work = [&](std::size_t t) {
-        results[t].clear();
-        std::size_t lo = begin + t * per, hi = std::min(end, lo + per);
-        for (std::size_t i = lo; i < hi; ++i)
-          if (!sweepers_[t].process(out_.edges[2 * i], out_.edges[2 * i + 1], seed_[i],
-                                    exterior_[i], results[t]))
-            results[t].dead.push_back(static_cast<std::int32_t>(i));
-      };
-      std::vector<std::thread> pool;
-      for (std::size_t t = 1; t < threads; ++t) pool.emplace_back(work, t);
-      work(0);
-      for (auto& th : pool) th.join();
-      for (const auto& r : results)
-        for (std::int32_t e : r.dead) dead_[e] = 1;
+      std::size_t blocks = (end - begin + kBlock - 1) / kBlock;
+      std::atomic<std::size_t> next{0};
+      run_on_threads(static_cast<unsigned>(sweepers_.size()), [&](unsigned t, const std::atomic<bool>& stop) {
+        for (std::size_t block; !stop && (block = next++) < blocks;) {
+          EdgeResult& r = results[block];
+          r.clear();
+          std::size_t lo = begin + block * kBlock, hi = std::min(end, lo + kBlock);
+          for (std::size_t i = lo; i < hi; ++i)
+            if (!sweepers_[t].process(out_.edges[2 * i], out_.edges[2 * i + 1], seed_[i],
+                                      exterior_[i], r))
+              r.dead.push_back(static_cast<std::int32_t>(i));
+        }
+      });
+      for (std::size_t block = 0; block < blocks; ++block)
+        for (std::int32_t e : results[block].dead) dead_[e] = 1;
       // A triangle with a dead side is in no triangulation: its other side is not enqueued
       // for it (an edge's sweep finds all of its triangles, so a dead edge stays dead). Edges
       // not yet known are added; an edge first seen in this round is not dead yet.
       auto dead = [&](const FoundSide& e) { return e.id >= 0 && dead_[e.id]; };
-      for (const auto& r : results) {
+      for (std::size_t block = 0; block < blocks; ++block) {
+        const EdgeResult& r = results[block];
         out_.triangles.insert(out_.triangles.end(), r.triangles.begin(), r.triangles.end());
         out_.orders.insert(out_.orders.end(), r.orders.begin(), r.orders.end());
         for (std::size_t j = 0; j < r.edges.size(); j += 2) {
