@@ -133,7 +133,7 @@ class FlipHeuristic {
     }
   }
   int orient(std::int32_t a, std::int32_t b, std::int32_t c) const {
-    return optimaltin::orient(p_[a], p_[b], p_[c]);
+    return orient_filtered(p_[a], p_[b], p_[c]);
   }
   std::uint32_t new_stamp() {
     if (++stamp_ == 0) {  // wrapped: clear so that no old mark equals a new stamp

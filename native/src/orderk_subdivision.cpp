@@ -110,7 +110,7 @@ std::int32_t line_walk(const Point* p, const Triangulation& dt,
     h = start;
     while (true) {
       std::int32_t x = tri[next_halfedge(h)], y = tri[prev_halfedge(h)];
-      if (orient(a, p[x], b) > 0 && orient(a, p[y], b) < 0) {
+      if (orient_filtered(a, p[x], b) > 0 && orient_filtered(a, p[y], b) < 0) {
         exit = next_halfedge(h);
         break;
       }
@@ -129,7 +129,7 @@ std::int32_t line_walk(const Point* p, const Triangulation& dt,
     if (g < 0) throw std::logic_error("line walk left the hull");
     std::int32_t s = tri[prev_halfedge(g)];
     if (s == to) return first;
-    int side = orient(a, b, p[s]);
+    int side = orient_filtered(a, b, p[s]);
     if (side == 0) throw std::logic_error("line walk through a vertex");
     exit = side > 0 ? next_halfedge(g) : prev_halfedge(g);
   }

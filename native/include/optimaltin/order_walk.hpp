@@ -63,7 +63,7 @@ class OrderWalk {
         std::int32_t w = adj_[i];
         if (mark_[w] == s) continue;
         mark_[w] = s;
-        int side = (w == b || w == c) ? 0 : incircle(pa, pb, pc, p_[w]);
+        int side = (w == b || w == c) ? 0 : incircle_filtered(pa, pb, pc, p_[w]);
         if (side < 0) continue;
         if (side > 0 && ++count > limit) return count;
         stack_.push_back(w);
