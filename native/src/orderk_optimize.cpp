@@ -24,12 +24,15 @@
 // few, and otherwise the cluster goes to the integer program whole.
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <thread>
 #include <unordered_map>
 
 #include "optimaltin/orderk.hpp"
+#include "optimaltin/parallel.hpp"
 #include "optimaltin/union_find.hpp"
 
 namespace optimaltin {
@@ -229,27 +232,85 @@ class RegionSolver {
   std::vector<std::int32_t> worst_;
 };
 
+// What the dynamic programs of one block of work items found; blocks are merged in order, so the
+// result (sums included) is the same for any number of threads.
+struct BlockResult {
+  double value = 0;  // sum of the block's optima (for bottleneck the largest)
+  std::vector<std::int32_t> triangles;
+  std::vector<std::vector<std::int32_t>> hard_faces, hard_face_tokens;
+  std::int64_t enumerated_clusters = 0;
+  bool infeasible = false;
+};
+
+// Calls item(i, solver, result) for i = 0 .. items - 1 on the threads, in blocks, each thread
+// with its own solver; returns the blocks' results in order.
+// Each block's value starts at `start`.
+template <class MakeSolver, class Item>
+std::vector<BlockResult> in_blocks(std::size_t items, double start, unsigned threads,
+                                   Progress& progress, MakeSolver&& make_solver, Item&& item) {
+  constexpr std::size_t kBlock = 2048;
+  std::size_t blocks = (items + kBlock - 1) / kBlock;
+  std::vector<BlockResult> results(blocks);
+  for (BlockResult& b : results) b.value = start;
+  threads = static_cast<unsigned>(std::max<std::size_t>(1, std::min<std::size_t>(threads, blocks)));
+  std::atomic<std::size_t> next{0};
+  run_on_threads(threads, [&](unsigned w, const std::atomic<bool>& stop) {
+    RegionSolver solver = make_solver();
+    for (std::size_t b; !stop && (b = next++) < blocks;) {
+      for (std::size_t i = b * kBlock; i < std::min(items, (b + 1) * kBlock); ++i)
+        item(i, solver, results[b]);
+      if (w == 0) progress.tick(static_cast<double>(b) / static_cast<double>(blocks));
+    }
+  });
+  return results;
+}
+
+// Appends the blocks' triangles and faces to `out`; returns their values in block order.
+std::vector<double> gather(std::vector<BlockResult>& blocks, OrderKSolution& out) {
+  std::vector<double> values;
+  for (BlockResult& b : blocks) {
+    out.triangles.insert(out.triangles.end(), b.triangles.begin(), b.triangles.end());
+    for (auto& f : b.hard_faces) out.hard_faces.push_back(std::move(f));
+    for (auto& t : b.hard_face_tokens) out.hard_face_tokens.push_back(std::move(t));
+    out.enumerated_clusters += b.enumerated_clusters;
+    out.infeasible |= b.infeasible;
+    values.push_back(b.value);
+  }
+  return values;
+}
+
 }  // namespace
 
 OrderKSolution order_k_optimize(const Point* points, const std::int32_t* rank, std::size_t n,
                                 const std::uint8_t* boundary, const OrderKCandidates& c,
                                 const OrderKSubdivision& s, OrderKObjective objective,
                                 bool hull_minima, Progress& progress,
-                                const std::int32_t* triangle_cost) {
+                                const std::int32_t* triangle_cost, int threads) {
   OrderKSolution out;
+  unsigned workers = threads > 0 ? static_cast<unsigned>(threads)
+                                 : std::max(1u, std::thread::hardware_concurrency());
   if (objective == OrderKObjective::bottleneck && triangle_cost == nullptr)
     throw std::invalid_argument("order_k_optimize: the bottleneck objective needs costs");
-  RegionSolver solver(points, rank, n, c, s, objective, triangle_cost);
+  auto make_solver = [&] { return RegionSolver(points, rank, n, c, s, objective, triangle_cost); };
   std::size_t nr = s.regions.size();
-  if (objective == OrderKObjective::bottleneck) {
-    out.dp_value = -1;  // no triangle yet
-    for (std::size_t r = 0; r < nr; ++r) {
-      if (s.regions[r].simply_connected())
-        out.dp_value = std::max(out.dp_value, solver.solve(static_cast<std::int32_t>(r), &out.triangles));
-      else
-        out.hard_faces.push_back({static_cast<std::int32_t>(r)}), out.hard_face_tokens.emplace_back();
-      progress.tick(static_cast<double>(r) / static_cast<double>(nr));
-    }
+  // Bottleneck and length: every simply connected region on its own.
+  bool bottleneck = objective == OrderKObjective::bottleneck;
+  auto each_region = [&](double start) {
+    auto blocks = in_blocks(nr, bottleneck ? -1.0 : 0.0, workers, progress, make_solver,
+                            [&](std::size_t r, RegionSolver& solver, BlockResult& res) {
+      if (!s.regions[r].simply_connected()) {
+        res.hard_faces.push_back({static_cast<std::int32_t>(r)}), res.hard_face_tokens.emplace_back();
+        return;
+      }
+      double v = solver.solve(static_cast<std::int32_t>(r), &res.triangles);
+      res.value = bottleneck ? std::max(res.value, v) : res.value + v;
+    });
+    double value = start;
+    for (double v : gather(blocks, out)) value = bottleneck ? std::max(value, v) : value + v;
+    return value;
+  };
+  if (bottleneck) {
+    out.dp_value = each_region(-1);  // -1: no triangle yet
     out.infeasible = std::isinf(out.dp_value);
     return out;
   }
@@ -259,13 +320,7 @@ OrderKSolution order_k_optimize(const Point* points, const std::int32_t* rank, s
         const Point &a = points[c.edges[2 * e]], &b = points[c.edges[2 * e + 1]];
         out.dp_value += std::hypot(b.x - a.x, b.y - a.y);
       }
-    for (std::size_t r = 0; r < nr; ++r) {
-      if (s.regions[r].simply_connected())
-        out.dp_value += solver.solve(static_cast<std::int32_t>(r), &out.triangles);
-      else
-        out.hard_faces.push_back({static_cast<std::int32_t>(r)}), out.hard_face_tokens.emplace_back();
-      progress.tick(static_cast<double>(r) / static_cast<double>(nr));
-    }
+    out.dp_value = each_region(out.dp_value);
     out.infeasible = std::isinf(out.dp_value);
     return out;
   }
@@ -319,9 +374,9 @@ OrderKSolution order_k_optimize(const Point* points, const std::int32_t* rank, s
   for (std::size_t a = 0; a < ambiguous.size(); ++a)
     cluster_ambiguous[clusters.find(choices[a][0])].push_back(static_cast<std::int32_t>(a));
 
-  auto& token = solver.tokens();
-  auto solve_with = [&](std::int32_t r, const std::vector<std::int32_t>& extra,
-                        std::vector<std::int32_t>* chosen) {
+  auto solve_with = [&](RegionSolver& solver, std::int32_t r,
+                        const std::vector<std::int32_t>& extra, std::vector<std::int32_t>* chosen) {
+    auto& token = solver.tokens();
     for (std::int32_t v : region_tokens[r]) token[v] = 1;
     for (std::int32_t v : extra) token[v] = 1;
     double value = solver.solve(r, chosen);
@@ -333,30 +388,31 @@ OrderKSolution order_k_optimize(const Point* points, const std::int32_t* rank, s
     return s.regions[r].simply_connected() && !s.regions[r].repeated_vertex;
   };
 
-  std::size_t done = 0;
-  for (std::size_t root = 0; root < nr; ++root) {
+  std::vector<std::int32_t> roots;
+  for (std::size_t r = 0; r < nr; ++r)
+    if (!members[r].empty()) roots.push_back(static_cast<std::int32_t>(r));
+  auto blocks = in_blocks(roots.size(), 0.0, workers, progress, make_solver,
+                          [&](std::size_t item, RegionSolver& solver, BlockResult& res) {
+    std::int32_t root = roots[item];
     const auto& regs = members[root];
-    if (regs.empty()) continue;
     const auto& amb = cluster_ambiguous[root];
-    done += regs.size();
-    progress.tick(static_cast<double>(done) / static_cast<double>(nr));
     bool all_dp = std::all_of(regs.begin(), regs.end(), dp_region);
     std::int64_t combos = 1;
     for (std::int32_t a : amb) combos = std::min<std::int64_t>(combos * static_cast<std::int64_t>(choices[a].size()), kMaxDesignations + 1);
     if (!all_dp || combos > kMaxDesignations) {
-      out.hard_faces.push_back(regs);
+      res.hard_faces.push_back(regs);
       std::vector<std::int32_t> tokens;
       for (std::int32_t r : regs) tokens.insert(tokens.end(), region_tokens[r].begin(), region_tokens[r].end());
       for (std::int32_t a : amb) tokens.push_back(ambiguous[a]);
-      out.hard_face_tokens.push_back(std::move(tokens));
-      continue;
+      res.hard_face_tokens.push_back(std::move(tokens));
+      return;
     }
     if (amb.empty()) {
-      out.dp_value += solve_with(regs[0], {}, &out.triangles);
-      continue;
+      res.value += solve_with(solver, regs[0], {}, &res.triangles);
+      return;
     }
     // Enumerate designations of the cluster's coupled vertices; memoize per (region, subset).
-    ++out.enumerated_clusters;
+    ++res.enumerated_clusters;
     std::unordered_map<std::int64_t, double> memo;
     std::vector<std::size_t> pick(amb.size(), 0), best_pick;
     double best = std::numeric_limits<double>::infinity();
@@ -373,7 +429,7 @@ OrderKSolution order_k_optimize(const Point* points, const std::int32_t* rank, s
         auto [extra, mask] = assigned(r, pick);
         std::int64_t key = (static_cast<std::int64_t>(r) << 13) | mask;
         auto it = memo.find(key);
-        if (it == memo.end()) it = memo.emplace(key, solve_with(r, extra, nullptr)).first;
+        if (it == memo.end()) it = memo.emplace(key, solve_with(solver, r, extra, nullptr)).first;
         total += it->second;
       }
       if (total < best) best = total, best_pick = pick;
@@ -382,12 +438,13 @@ OrderKSolution order_k_optimize(const Point* points, const std::int32_t* rank, s
       if (q == amb.size()) break;
     }
     if (std::isinf(best)) {
-      out.infeasible = true;
-      continue;
+      res.infeasible = true;
+      return;
     }
-    for (std::int32_t r : regs) solve_with(r, assigned(r, best_pick).first, &out.triangles);
-    out.dp_value += best;
-  }
+    for (std::int32_t r : regs) solve_with(solver, r, assigned(r, best_pick).first, &res.triangles);
+    res.value += best;
+  });
+  for (double v : gather(blocks, out)) out.dp_value += v;
   out.infeasible |= std::isinf(out.dp_value);
   return out;
 }

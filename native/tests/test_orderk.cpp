@@ -187,4 +187,40 @@ TEST(OrderKSubdivision, ComponentInsideTheLatticeCircle) {
   EXPECT_FALSE(s.regions[0].simply_connected());
 }
 
+TEST(OrderKOptimize, SameSolutionForAnyThreadCount) {
+  std::mt19937_64 rng(8);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<Point> p(20000);
+  for (auto& q : p) q = {u(rng), u(rng)};
+  std::vector<std::int32_t> rank(p.size());
+  for (std::size_t i = 0; i < rank.size(); ++i) rank[i] = static_cast<std::int32_t>(i);
+  std::shuffle(rank.begin(), rank.end(), rng);
+  optimaltin::Progress progress;
+  auto dt = optimaltin::delaunay(p.data(), p.size(), progress);
+  auto hull = optimaltin::hull_vertices(dt, p.size());
+  auto c = optimaltin::order_k_candidates(p.data(), p.size(), dt, 3, progress);
+  auto s = optimaltin::order_k_subdivision(p.data(), p.size(), dt, c, progress);
+  ASSERT_GT(s.regions.size(), 3 * 2048u);  // several blocks of work
+  std::vector<std::int32_t> cost(c.num_triangles());
+  for (auto& x : cost) x = static_cast<std::int32_t>(rng() % 1000);
+  using optimaltin::OrderKObjective;
+  for (auto objective : {OrderKObjective::minima, OrderKObjective::length, OrderKObjective::bottleneck}) {
+    auto solve = [&](int threads) {
+      return optimaltin::order_k_optimize(p.data(), rank.data(), p.size(), hull.data(), c, s,
+                                          objective, false, progress, cost.data(), threads);
+    };
+    auto one = solve(1);
+    EXPECT_GT(one.triangles.size(), 0u);
+    for (int threads : {2, 3}) {
+      auto many = solve(threads);
+      EXPECT_EQ(one.triangles, many.triangles);
+      EXPECT_EQ(one.dp_value, many.dp_value);
+      EXPECT_EQ(one.hard_faces, many.hard_faces);
+      EXPECT_EQ(one.hard_face_tokens, many.hard_face_tokens);
+      EXPECT_EQ(one.enumerated_clusters, many.enumerated_clusters);
+    }
+    if (objective == OrderKObjective::minima) EXPECT_GT(one.enumerated_clusters, 0);
+  }
+}
+
 }  // namespace

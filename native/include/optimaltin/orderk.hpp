@@ -109,6 +109,8 @@ struct OrderKSolution {
   bool infeasible = false;  // a region has no order-k triangulation (polygon variant only)
 };
 
+// threads: the regions' dynamic programs run in parallel (0 = all cores); the result is the
+// same for any number.
 // rank[v]: position of v in the (z, index) order. The minima objective counts vertex v when every
 // neighbour has a larger rank; vertices with boundary[v] != 0 (the convex hull of a point set,
 // the rings of a polygon) only with hull_minima.
@@ -116,7 +118,7 @@ OrderKSolution order_k_optimize(const Point* points, const std::int32_t* rank, s
                                 const std::uint8_t* boundary, const OrderKCandidates& candidates,
                                 const OrderKSubdivision& subdivision, OrderKObjective objective,
                                 bool hull_minima, Progress& progress,
-                                const std::int32_t* triangle_cost = nullptr);
+                                const std::int32_t* triangle_cost = nullptr, int threads = 0);
 
 // Vertices on the convex hull of a Delaunay triangulation (ends of its hull half-edges).
 std::vector<std::uint8_t> hull_vertices(const Triangulation& dt, std::size_t n);
