@@ -80,7 +80,40 @@ struct EdgeResult {
   std::vector<std::int32_t> triangles, orders;
   std::vector<FoundSide> edges;                     // two per triangle found
   std::vector<std::int32_t> dead;                   // swept edges with a side without triangle
-  void clear() { triangles.clear(), orders.clear(), edges.clear(), dead.clear(); }
+  std::vector<FoundSide> added;                     // new edges to add, each once (see Enumerator)
+  void clear() { triangles.clear(), orders.clear(), edges.clear(), dead.clear(), added.clear(); }
+};
+
+// A set of undirected edges, cleared in time proportional to its use (one per thread).
+class EdgeSet {
+ public:
+  void reset(std::size_t expected) {
+    std::size_t size = 16;
+    while (size < 2 * expected) size <<= 1;
+    if (keys_.size() < size) keys_.assign(size, kEmpty);
+    mask_ = size - 1;
+    for (std::size_t slot : used_) keys_[slot] = kEmpty;
+    used_.clear();
+  }
+  // Adds {a, b}; false when it was there already.
+  bool insert(std::int32_t a, std::int32_t b) {
+    std::uint64_t key = (static_cast<std::uint64_t>(static_cast<std::uint32_t>(std::min(a, b))) << 32) |
+                        static_cast<std::uint32_t>(std::max(a, b));
+    for (std::size_t slot = (key * 0x9E3779B97F4A7C15ull >> 20) & mask_;; slot = (slot + 1) & mask_) {
+      if (keys_[slot] == key) return false;
+      if (keys_[slot] == kEmpty) {
+        keys_[slot] = key;
+        used_.push_back(slot);
+        return true;
+      }
+    }
+  }
+
+ private:
+  static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};
+  std::vector<std::uint64_t> keys_;
+  std::vector<std::size_t> used_;
+  std::size_t mask_ = 0;
 };
 
 // Which side of an edge a -> b (a < b) lies outside a polygon (polygon variant only).
@@ -332,6 +365,7 @@ class Enumerator {
     out_.k = k;
     for (int t = 0; t < std::max(1, threads); ++t)
       sweepers_.emplace_back(points, adj_, map_, n, k, boundary);
+    seen_new_.resize(sweepers_.size());
   }
 
   // Point set: every Delaunay edge is useful, so all of them seed the closure.
@@ -418,18 +452,28 @@ class Enumerator {
         for (std::int32_t e : results[block].dead) dead_[e] = 1;
       // A triangle with a dead side is in no triangulation: its other side is not enqueued
       // for it (an edge's sweep finds all of its triangles, so a dead edge stays dead). Edges
-      // not yet known are added; an edge first seen in this round is not dead yet.
+      // not yet known are added; an edge first seen in this round is not dead yet. Each block's
+      // new edges are listed once, in the order first seen, on the threads; the merge then adds
+      // them in block order (the ids are those of adding every occurrence in order).
       auto dead = [&](const FoundSide& e) { return e.id >= 0 && dead_[e.id]; };
+      next = 0;
+      run_on_threads(static_cast<unsigned>(sweepers_.size()), [&](unsigned t, const std::atomic<bool>& stop) {
+        for (std::size_t block; !stop && (block = next++) < blocks;) {
+          EdgeResult& r = results[block];
+          seen_new_[t].reset(r.edges.size());
+          for (std::size_t j = 0; j < r.edges.size(); j += 2) {
+            const FoundSide &e1 = r.edges[j], &e2 = r.edges[j + 1];
+            if (dead(e1) || dead(e2)) continue;
+            for (const FoundSide* e : {&e1, &e2})
+              if (e->id < 0 && seen_new_[t].insert(e->a, e->b)) r.added.push_back(*e);
+          }
+        }
+      });
       for (std::size_t block = 0; block < blocks; ++block) {
         const EdgeResult& r = results[block];
         out_.triangles.insert(out_.triangles.end(), r.triangles.begin(), r.triangles.end());
         out_.orders.insert(out_.orders.end(), r.orders.begin(), r.orders.end());
-        for (std::size_t j = 0; j < r.edges.size(); j += 2) {
-          const FoundSide &e1 = r.edges[j], &e2 = r.edges[j + 1];
-          if (dead(e1) || dead(e2)) continue;
-          if (e1.id < 0) add_edge(e1.a, e1.b, e1.apex);
-          if (e2.id < 0) add_edge(e2.a, e2.b, e2.apex);
-        }
+        for (const FoundSide& e : r.added) add_edge(e.a, e.b, e.apex);
       }
       begin = end;
       progress.report(static_cast<double>(begin) / static_cast<double>(seed_.size()));
@@ -491,6 +535,7 @@ class Enumerator {
   std::vector<std::int32_t> seed_;
   std::vector<std::uint8_t> dead_, exterior_;
   std::vector<Sweeper> sweepers_;
+  std::vector<EdgeSet> seen_new_;  // per thread: the new edges of a block
 };
 
 }  // namespace

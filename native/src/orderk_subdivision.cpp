@@ -10,7 +10,6 @@
 // surviving non-Delaunay edge marks the ones it crosses; the regions are the classes of
 // Delaunay triangles joined across non-fixed edges.
 #include <algorithm>
-#include <numeric>
 #include <stdexcept>
 
 #include "optimaltin/orderk.hpp"
@@ -194,12 +193,13 @@ void region_walks(const Triangulation& dt, const OrderKCandidates& c, OrderKSubd
   auto fixed = [&](std::int32_t h) { return s.edge_fixed[c.halfedge_edge[h]] != 0; };
   std::vector<std::uint8_t> done(3 * m, 0);
   std::vector<std::int32_t> seen_region(n, -1), seen_count(n, 0);
-  // Half-edges grouped by region so that each region's vertex counts are contiguous.
-  std::vector<std::int32_t> order(3 * m);
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](std::int32_t x, std::int32_t y) {
-    return s.dt_triangle_region[x / 3] < s.dt_triangle_region[y / 3];
-  });
+  // Half-edges grouped by region so that each region's vertex counts are contiguous (a counting
+  // sort: in half-edge order within a region).
+  std::vector<std::int32_t> start(s.regions.size() + 1, 0), order(3 * m);
+  for (std::size_t t = 0; t < m; ++t) start[s.dt_triangle_region[t] + 1] += 3;
+  for (std::size_t r = 0; r < s.regions.size(); ++r) start[r + 1] += start[r];
+  for (std::size_t h = 0; h < 3 * m; ++h)
+    order[start[s.dt_triangle_region[h / 3]]++] = static_cast<std::int32_t>(h);
   for (std::size_t begin = 0, end = 0; begin < order.size(); begin = end) {
     std::int32_t rid = s.dt_triangle_region[order[begin] / 3];
     auto& region = s.regions[rid];
