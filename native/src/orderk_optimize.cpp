@@ -243,8 +243,7 @@ struct BlockResult {
 };
 
 // Calls item(i, solver, result) for i = 0 .. items - 1 on the threads, in blocks, each thread
-// with its own solver; returns the blocks' results in order.
-// Each block's value starts at `start`.
+// with its own solver; returns the blocks' results in order, each value starting at `start`.
 template <class MakeSolver, class Item>
 std::vector<BlockResult> in_blocks(std::size_t items, double start, unsigned threads,
                                    Progress& progress, MakeSolver&& make_solver, Item&& item) {
