@@ -348,7 +348,8 @@ Triangulation flip_minima_heuristic(const Point* points, const std::int32_t* ran
                                     const std::vector<std::int32_t>* seeds) {
   validate(points, rank, n, dt, k);
   if (seeds)
-    for (std::int32_t v : *seeds) require(v >= 0 && static_cast<std::size_t>(v) < n, "seed out of range");
+    for (std::int32_t v : *seeds)
+      require(v >= 0 && static_cast<std::size_t>(v) < n, "seed out of range");
   return FlipHeuristic(points, rank, n, dt, k, hull_minima, two_flips, progress).run(seeds);
 }
 

@@ -97,9 +97,11 @@ class EdgeSet {
   }
   // Adds {a, b}; false when it was there already.
   bool insert(std::int32_t a, std::int32_t b) {
-    std::uint64_t key = (static_cast<std::uint64_t>(static_cast<std::uint32_t>(std::min(a, b))) << 32) |
-                        static_cast<std::uint32_t>(std::max(a, b));
-    for (std::size_t slot = (key * 0x9E3779B97F4A7C15ull >> 20) & mask_;; slot = (slot + 1) & mask_) {
+    auto low = static_cast<std::uint32_t>(std::min(a, b));
+    auto high = static_cast<std::uint32_t>(std::max(a, b));
+    std::uint64_t key = (static_cast<std::uint64_t>(low) << 32) | high;
+    std::size_t slot = (key * 0x9E3779B97F4A7C15ull >> 20) & mask_;
+    for (;; slot = (slot + 1) & mask_) {
       if (keys_[slot] == key) return false;
       if (keys_[slot] == kEmpty) {
         keys_[slot] = key;
@@ -197,8 +199,8 @@ class Sweeper {
     if (p.hi < q.lo || q.hi < p.lo) return false;
     return incircle_filtered(p_[b], p_[a], p_[q.v], p_[p.v]) == 0;
   }
-  // What the sweeps of the current edge know of a point, in one place (one cache line per
-  // point): valid when `stamp` is the edge's, else nothing is known yet.
+  // What the sweeps of the current edge know of a point, in one 8-byte record (one memory
+  // access per point): valid when `stamp` is the edge's, else nothing is known yet.
   enum : std::uint8_t { kInside = 1, kFrontier = 2, kQueued = 4, kSideKnown = 8, kEmpty = 16 };
   struct Seen {
     std::uint32_t stamp = 0;
@@ -433,11 +435,12 @@ class Enumerator {
     // block and merged in block order, the same for any thread count.
     constexpr std::size_t kBlock = 256;
     std::vector<EdgeResult> results(kRound / kBlock);
+    auto threads = static_cast<unsigned>(sweepers_.size());
     for (std::size_t begin = 0; begin < seed_.size();) {
       std::size_t end = std::min(seed_.size(), begin + kRound);
       std::size_t blocks = (end - begin + kBlock - 1) / kBlock;
       std::atomic<std::size_t> next{0};
-      run_on_threads(static_cast<unsigned>(sweepers_.size()), [&](unsigned t, const std::atomic<bool>& stop) {
+      run_on_threads(threads, [&](unsigned t, const std::atomic<bool>& stop) {
         for (std::size_t block; !stop && (block = next++) < blocks;) {
           EdgeResult& r = results[block];
           r.clear();
@@ -457,7 +460,7 @@ class Enumerator {
       // them in block order (the ids are those of adding every occurrence in order).
       auto dead = [&](const FoundSide& e) { return e.id >= 0 && dead_[e.id]; };
       next = 0;
-      run_on_threads(static_cast<unsigned>(sweepers_.size()), [&](unsigned t, const std::atomic<bool>& stop) {
+      run_on_threads(threads, [&](unsigned t, const std::atomic<bool>& stop) {
         for (std::size_t block; !stop && (block = next++) < blocks;) {
           EdgeResult& r = results[block];
           seen_new_[t].reset(r.edges.size());

@@ -298,7 +298,8 @@ OrderKSolution order_k_optimize(const Point* points, const std::int32_t* rank, s
     auto blocks = in_blocks(nr, bottleneck ? -1.0 : 0.0, workers, progress, make_solver,
                             [&](std::size_t r, RegionSolver& solver, BlockResult& res) {
       if (!s.regions[r].simply_connected()) {
-        res.hard_faces.push_back({static_cast<std::int32_t>(r)}), res.hard_face_tokens.emplace_back();
+        res.hard_faces.push_back({static_cast<std::int32_t>(r)});
+        res.hard_face_tokens.emplace_back();
         return;
       }
       double v = solver.solve(static_cast<std::int32_t>(r), &res.triangles);

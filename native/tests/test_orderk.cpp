@@ -204,7 +204,8 @@ TEST(OrderKOptimize, SameSolutionForAnyThreadCount) {
   std::vector<std::int32_t> cost(c.num_triangles());
   for (auto& x : cost) x = static_cast<std::int32_t>(rng() % 1000);
   using optimaltin::OrderKObjective;
-  for (auto objective : {OrderKObjective::minima, OrderKObjective::length, OrderKObjective::bottleneck}) {
+  for (auto objective :
+       {OrderKObjective::minima, OrderKObjective::length, OrderKObjective::bottleneck}) {
     auto solve = [&](int threads) {
       return optimaltin::order_k_optimize(p.data(), rank.data(), p.size(), hull.data(), c, s,
                                           objective, false, progress, cost.data(), threads);
