@@ -376,13 +376,18 @@ class Enumerator {
     const auto& he = dt.halfedges;
     out_.halfedge_edge.assign(tri.size(), -1);
     // Delaunay edges seed the queue in vertex order (a Hilbert order here), so that the sweeps
-    // that follow one another touch nearby memory.
-    std::vector<std::int32_t> seeds;
+    // that follow one another touch nearby memory: a counting sort by the smaller end.
+    auto low_end = [&](std::size_t e) {
+      return std::min(tri[e], tri[next_halfedge(static_cast<std::int32_t>(e))]);
+    };
+    auto seeding = [&](std::size_t e) { return he[e] < 0 || static_cast<std::size_t>(he[e]) > e; };
+    std::vector<std::int32_t> start(adj_.offsets.size(), 0);
     for (std::size_t e = 0; e < tri.size(); ++e)
-      if (he[e] < 0 || static_cast<std::size_t>(he[e]) > e) seeds.push_back(static_cast<std::int32_t>(e));
-    std::sort(seeds.begin(), seeds.end(), [&](std::int32_t x, std::int32_t y) {
-      return std::min(tri[x], tri[next_halfedge(x)]) < std::min(tri[y], tri[next_halfedge(y)]);
-    });
+      if (seeding(e)) ++start[low_end(e) + 1];
+    for (std::size_t v = 1; v < start.size(); ++v) start[v] += start[v - 1];
+    std::vector<std::int32_t> seeds(start.back());
+    for (std::size_t e = 0; e < tri.size(); ++e)
+      if (seeding(e)) seeds[start[low_end(e)]++] = static_cast<std::int32_t>(e);
     for (std::int32_t h : seeds) {
       std::int32_t id = add_edge(tri[h], tri[next_halfedge(h)], tri[prev_halfedge(h)]);
       out_.edge_halfedge[id] = h;
