@@ -509,7 +509,7 @@ class Enumerator {
     std::size_t nt = c.num_triangles(), threads = sweepers_.size();
     c.triangle_edges.resize(c.triangles.size());
     std::vector<std::uint8_t> usable(nt, 1);
-    auto work = [&](std::size_t part) {
+    run_on_threads(static_cast<unsigned>(threads), [&](unsigned part, const std::atomic<bool>&) {
       for (std::size_t t = part * nt / threads; t < (part + 1) * nt / threads; ++t)
         for (int i = 0; i < 3; ++i) {
           std::int32_t a = c.triangles[3 * t + i], b = c.triangles[3 * t + (i + 1) % 3];
@@ -517,11 +517,7 @@ class Enumerator {
           if (e < 0 || dead_[e]) usable[t] = 0;
           c.triangle_edges[3 * t + i] = 2 * e + (a < b ? 0 : 1);
         }
-    };
-    std::vector<std::thread> pool;
-    for (std::size_t part = 1; part < threads; ++part) pool.emplace_back(work, part);
-    work(0);
-    for (auto& th : pool) th.join();
+    });
     std::size_t kept = 0;
     for (std::size_t t = 0; t < nt; ++t) {
       if (!usable[t]) continue;
