@@ -187,11 +187,11 @@ class Lmt {
     if (plus)
       for (std::uint32_t h = 0; h < m; ++h)
         if (state_[h] == kCertified) state_[h] = kUnvisited;
-    for (std::uint32_t h = 0; h < m; ++h) {
-      if (h > g_.twin[h] || g_.status[h] != EdgeStatus::Possible || state_[h] != kUnvisited)
-        continue;
-      run(h, scratch_);
-      tick(static_cast<double>(h) / m);
+    const auto n = static_cast<std::int32_t>(g_.num_points);
+    for (std::int32_t v = 0; v < n; v += kBlock) {
+      const std::int32_t end = std::min(n, v + kBlock);
+      for (std::uint32_t h : longest_first(v, end, n, scratch_)) run(h, scratch_);
+      tick(static_cast<double>(g_.first[end]) / m);
     }
   }
 
@@ -219,7 +219,42 @@ class Lmt {
   struct Scratch {
     std::vector<Cursor> inner;
     std::vector<std::uint32_t> stack;
+    std::vector<std::pair<double, std::uint32_t>> lengths;
+    std::vector<std::uint32_t> block;
   };
+
+  // The order in which the loops first process the edges. Any order gives the same statuses
+  // (the fixed-point argument below), but not the same work: an edge certified before an edge
+  // of its certificate dies is checked again. Long edges are the ones that die, so each block
+  // of kBlock consecutive sources (a compact region in Hilbert order, which keeps the locality
+  // Haas found a global sort by length to destroy) is taken longest first. At 2e5 uniform
+  // points this cuts the certificate searches from 4.50 M to 2.59 M.
+  static constexpr std::int32_t kBlock = 256;
+
+  // The unvisited Possible primary edges out of sources [lo, hi) whose target is below `limit`,
+  // longest first (ties by half-edge); those whose target is not are appended to `cut`.
+  const std::vector<std::uint32_t>& longest_first(std::int32_t lo, std::int32_t hi,
+                                                  std::int32_t limit, Scratch& w,
+                                                  std::vector<std::uint32_t>* cut = nullptr) {
+    auto& lengths = w.lengths;
+    lengths.clear();
+    for (std::int32_t v = lo; v < hi; ++v)
+      for (std::uint32_t h = g_.first[v]; h < g_.first[v + 1]; ++h) {
+        if (h > g_.twin[h] || g_.status[h] != EdgeStatus::Possible || state_[h] != kUnvisited)
+          continue;
+        const std::int32_t t = g_.target[h];
+        if (t >= limit) {
+          cut->push_back(h);
+          continue;
+        }
+        const double dx = p_[t].x - p_[v].x, dy = p_[t].y - p_[v].y;
+        lengths.push_back({-(dx * dx + dy * dy), h});
+      }
+    std::sort(lengths.begin(), lengths.end());
+    w.block.clear();
+    for (const auto& x : lengths) w.block.push_back(x.second);
+    return w.block;
+  }
 
   // Processes h, then everything its processing stacks.
   void run(std::uint32_t h, Scratch& w) {
@@ -284,17 +319,12 @@ class Lmt {
     Scratch w;
     std::vector<std::uint32_t> up;
     if (k <= 1) {
-      for (std::int32_t v = lo; v < hi; ++v) {
+      for (std::int32_t v = lo; v < hi; v += kBlock) {
         if (sh.cancel.load(std::memory_order_relaxed)) return {};
-        for (std::uint32_t h = g_.first[v]; h < g_.first[v + 1]; ++h) {
-          if (h > g_.twin[h] || g_.status[h] != EdgeStatus::Possible || state_[h] != kUnvisited)
-            continue;
-          if (g_.target[h] >= hi)
-            up.push_back(h);  // cut edge (target > v >= lo since h is primary)
-          else
-            run(h, w);
-        }
-        std::size_t d = sh.done.fetch_add(g_.first[v + 1] - g_.first[v],
+        const std::int32_t end = std::min(hi, v + kBlock);
+        // Cut edges (target >= hi > source) are passed up.
+        for (std::uint32_t h : longest_first(v, end, hi, w, &up)) run(h, w);
+        std::size_t d = sh.done.fetch_add(g_.first[end] - g_.first[v],
                                           std::memory_order_relaxed);
         if (main) sh.tick(static_cast<double>(d) / sh.total);
       }
