@@ -103,8 +103,8 @@ class DeadSet {
  public:
   void clear() { iv_.clear(); }
   void add(double lo, double hi, std::int32_t lo_tag = -1, std::int32_t hi_tag = -1) {
-    auto it = std::lower_bound(iv_.begin(), iv_.end(), lo,
-                               [](const Interval& a, double x) { return a.hi < x; });
+    auto it = iv_.begin();  // the first interval not wholly below lo (a handful in all)
+    while (it != iv_.end() && it->hi < lo) ++it;
     if (lo_tag >= 0 && it != iv_.begin() && std::prev(it)->hi_tag == lo_tag) --it;
     auto jt = it;
     for (; jt != iv_.end() && (jt->lo <= hi || (hi_tag >= 0 && jt->lo_tag == hi_tag)); ++jt) {
@@ -127,10 +127,11 @@ class DeadSet {
       add(-2.0, hi, -1, hi_tag);
     }
   }
+  // lo <= hi. A linear scan: the set holds a handful of intervals.
   bool covers(double lo, double hi) const {
-    auto it = std::upper_bound(iv_.begin(), iv_.end(), lo,
-                               [](double x, const Interval& a) { return x < a.lo; });
-    return it != iv_.begin() && std::prev(it)->hi >= hi;
+    for (const Interval& a : iv_)
+      if (a.hi >= lo) return a.lo <= lo && a.hi >= hi;
+    return false;
   }
   bool covers_ccw(double lo, double hi) const {
     return lo <= hi ? covers(lo, hi) : covers(lo, 2.0) && covers(-2.0, hi);
@@ -222,7 +223,7 @@ class NearSet {
   }
 
  private:
-  static constexpr std::uint32_t kB = 48;
+  static constexpr std::uint32_t kB = 16;
   struct Block {
     std::uint32_t n;
     std::uint32_t id[kB];
@@ -398,6 +399,11 @@ class SourceSearch {
     double lo = std::max(l_turned, r_rel) + kMargin;
     double hi = std::min(l_rel, r_turned) - kMargin;
     if (!(lo < hi)) return;
+    // Directions already dead stay dead: such a sector would add nothing when it activates.
+    double lo_abs = lo + ref, hi_abs = hi + ref;
+    if (lo_abs > 2.0) lo_abs -= 4.0;
+    if (hi_abs > 2.0) hi_abs -= 4.0;
+    if (dead_.covers_ccw(lo_abs, hi_abs)) return;
     std::int32_t lo_tag = l_turned + kMargin < r_rel ? r.ray : -1;
     std::int32_t hi_tag = l_rel + kMargin < r_turned ? l.ray : -1;
     double factor2 = kActivation;
@@ -412,15 +418,9 @@ class SourceSearch {
       if (dot > 0 && cross >= 0 && num > 0 && f2 > 0)
         factor2 = std::min(kActivation, f2 * kTightMargin);
     }
-    lo += ref;
-    hi += ref;
-    if (lo > 2.0) lo -= 4.0;
-    if (hi > 2.0) hi -= 4.0;
-    // Directions already dead stay dead: such a sector would add nothing when it activates.
-    if (dead_.covers_ccw(lo, hi)) return;
     const double activation = factor2 * std::max(r.d2, l.d2);
     push_pending({activation, static_cast<std::uint32_t>(sectors_.size())});
-    sectors_.push_back({activation, lo, hi, lo_tag, hi_tag});
+    sectors_.push_back({activation, lo_abs, hi_abs, lo_tag, hi_tag});
   }
 
   // True when the box lies inside the active dead intervals: its angular interval as seen from
