@@ -166,6 +166,47 @@ class Scanner {
   std::vector<std::uint32_t> jstart_;
 };
 
+// Where each (side edge, apex) search of LMT+ stopped: open addressing, linear probing.
+class SupportCache {
+ public:
+  static constexpr std::uint32_t kNone = 0xffffffffu;  // the search failed
+  struct Entry {
+    std::uint64_t key;
+    std::uint32_t i, j;
+  };
+  // The entry of `key`; a new one (fresh = true) is empty until the caller fills it.
+  Entry& at(std::uint64_t key, bool* fresh) {
+    if (2 * (size_ + 1) > table_.size()) grow();
+    std::size_t mask = table_.size() - 1, slot = hash(key) & mask;
+    while (table_[slot].key != kEmpty && table_[slot].key != key) slot = (slot + 1) & mask;
+    if (table_[slot].key == kEmpty) {
+      table_[slot] = {key, kNone, kNone};
+      ++size_;
+      *fresh = true;
+    }
+    return table_[slot];
+  }
+
+ private:
+  static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};
+  static std::size_t hash(std::uint64_t key) {
+    return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> 20);
+  }
+  void grow() {
+    std::vector<Entry> old(std::max<std::size_t>(1024, 2 * table_.size()), {kEmpty, 0, 0});
+    old.swap(table_);
+    std::size_t mask = table_.size() - 1;
+    for (const Entry& e : old)
+      if (e.key != kEmpty) {
+        std::size_t slot = hash(e.key) & mask;
+        while (table_[slot].key != kEmpty) slot = (slot + 1) & mask;
+        table_[slot] = e;
+      }
+  }
+  std::vector<Entry> table_;
+  std::size_t size_ = 0;
+};
+
 class Lmt {
  public:
   Lmt(MwtGraph& g, const Point* p, const Ticker& tick, unsigned threads = 1)
@@ -182,23 +223,21 @@ class Lmt {
   void remember_from(std::uint32_t list_length) { remembered_list_length_ = list_length; }
 
   void loop(bool plus, const Ticker& tick) {
-    plus_ = plus;
+    start_loop(plus);
     const std::uint32_t m = static_cast<std::uint32_t>(g_.num_halfedges());
-    if (plus)
-      for (std::uint32_t h = 0; h < m; ++h)
-        if (state_[h] == kCertified) state_[h] = kUnvisited;
     const auto n = static_cast<std::int32_t>(g_.num_points);
     for (std::int32_t v = 0; v < n; v += kBlock) {
       const std::int32_t end = std::min(n, v + kBlock);
-      for (std::uint32_t h : longest_first(v, end, n, scratch_)) run(h, scratch_);
+      for (std::uint32_t h : longest_first(v, end, 0, n, scratch_)) run(h, scratch_);
       tick(static_cast<double>(g_.first[end]) / m);
     }
   }
 
-  // The plain loop (LMT+ stays sequential) on `leaves` >= 2 workers, Haas §4.4. Returns the
-  // number of edges that bubbled up to the root. Precondition: no edge visited yet.
-  std::size_t loop_parallel(unsigned leaves, const Ticker& tick) {
-    plus_ = false;
+  // The same on `leaves` >= 2 workers, Haas §4.4 (see below). Returns the number of edges that
+  // bubbled up to the root. Precondition for the plain loop: no edge visited yet.
+  std::size_t loop_parallel(bool plus, unsigned leaves, const Ticker& tick) {
+    start_loop(plus);
+    if (plus) two_edge_reach();
     Shared sh{tick, {}, {}, static_cast<double>(g_.num_halfedges())};
     std::size_t root = 0;
     node(0, static_cast<std::int32_t>(g_.num_points), leaves, true, sh, &root);
@@ -209,6 +248,44 @@ class Lmt {
   enum : std::uint8_t { kUnvisited, kCertified, kStacked, kDead };
 
   bool is_hull(std::uint32_t h) const { return g_.hull[h] || g_.hull[g_.twin[h]]; }
+
+  // LMT+ checks again the edges its plain run certified (a certificate of LMT is not one of
+  // LMT+).
+  void start_loop(bool plus) {
+    plus_ = plus;
+    if (plus)
+      for (std::uint8_t& st : state_)
+        if (st == kCertified) st = kUnvisited;
+  }
+
+  // May the worker owning vertices [lo, hi) process edge h (see the parallel loop below)?
+  bool owns(std::uint32_t h, std::int32_t lo, std::int32_t hi) const {
+    if (lo == 0 && static_cast<std::size_t>(hi) == g_.num_points) return true;  // the root
+    const std::int32_t s = scan_.source(h), t = g_.target[h];
+    if (!plus_) return lo <= std::min(s, t) && std::max(s, t) < hi;
+    return lo <= std::min(reach_lo_[s], reach_lo_[t]) && std::max(reach_hi_[s], reach_hi_[t]) < hi;
+  }
+
+  // reach_lo_/reach_hi_: one hop from each vertex, then one more over the one-hop bounds.
+  void two_edge_reach() {
+    const std::size_t n = g_.num_points;
+    auto hop = [&](auto&& lo_of, auto&& hi_of, std::vector<std::int32_t>& lo_out,
+                   std::vector<std::int32_t>& hi_out) {
+      lo_out.resize(n), hi_out.resize(n);
+      for (std::size_t v = 0; v < n; ++v) {
+        std::int32_t lo = lo_of(v), hi = hi_of(v);
+        for (std::uint32_t x = g_.first[v]; x < g_.first[v + 1]; ++x)
+          if (g_.status[x] != kImp)
+            lo = std::min(lo, lo_of(g_.target[x])), hi = std::max(hi, hi_of(g_.target[x]));
+        lo_out[v] = lo, hi_out[v] = hi;
+      }
+    };
+    auto self = [](std::size_t v) { return static_cast<std::int32_t>(v); };
+    std::vector<std::int32_t> lo1, hi1;
+    hop(self, self, lo1, hi1);
+    hop([&](std::size_t v) { return lo1[v]; }, [&](std::size_t v) { return hi1[v]; }, reach_lo_,
+        reach_hi_);
+  }
 
   // Per worker: the certificate search's scratch and the stack of edges to re-check.
   struct Cursor {
@@ -221,6 +298,10 @@ class Lmt {
     std::vector<std::uint32_t> stack;
     std::vector<std::pair<double, std::uint32_t>> lengths;
     std::vector<std::uint32_t> block;
+    // LMT+ only: where side-edge searches stopped, and per-vertex marks.
+    SupportCache support;
+    std::vector<std::uint32_t> mark;
+    std::uint32_t stamp = 0;
   };
 
   // The order in which the loops first process the edges. Any order gives the same statuses
@@ -231,10 +312,12 @@ class Lmt {
   // points this cuts the certificate searches from 4.50 M to 2.59 M.
   static constexpr std::int32_t kBlock = 256;
 
-  // The unvisited Possible primary edges out of sources [lo, hi) whose target is below `limit`,
-  // longest first (ties by half-edge); those whose target is not are appended to `cut`.
+  // The unvisited Possible primary edges out of sources [lo, hi) that the worker owning
+  // vertices [own_lo, own_hi) may process, longest first (ties by half-edge); the others are
+  // appended to `cut`.
   const std::vector<std::uint32_t>& longest_first(std::int32_t lo, std::int32_t hi,
-                                                  std::int32_t limit, Scratch& w,
+                                                  std::int32_t own_lo, std::int32_t own_hi,
+                                                  Scratch& w,
                                                   std::vector<std::uint32_t>* cut = nullptr) {
     auto& lengths = w.lengths;
     lengths.clear();
@@ -242,11 +325,11 @@ class Lmt {
       for (std::uint32_t h = g_.first[v]; h < g_.first[v + 1]; ++h) {
         if (h > g_.twin[h] || g_.status[h] != EdgeStatus::Possible || state_[h] != kUnvisited)
           continue;
-        const std::int32_t t = g_.target[h];
-        if (t >= limit) {
+        if (!owns(h, own_lo, own_hi)) {
           cut->push_back(h);
           continue;
         }
+        const std::int32_t t = g_.target[h];
         const double dx = p_[t].x - p_[v].x, dy = p_[t].y - p_[v].y;
         lengths.push_back({-(dx * dx + dy * dy), h});
       }
@@ -266,19 +349,18 @@ class Lmt {
     }
   }
 
-  // ---- Parallel plain loop (Haas §4.4) --------------------------------------------------------
+  // ---- Parallel loops (Haas §4.4) -------------------------------------------------------------
   //
   // The vertices are in Hilbert order, so a contiguous index range is a compact region. The range
   // is split recursively in two (balanced by half-edge count) down to `leaves` leaves; the two
   // halves of a node run concurrently (the right one on a new std::thread), then the node itself
-  // processes, with its own stack, the edges its children passed up whose both endpoints lie in
-  // its range, and passes the others up. A leaf scans its sources and processes the edges with
-  // both endpoints in its range, passing the rest (cut edges) up. So an edge is processed
-  // (first, and on every restack) by the node owning both its endpoints at that time: concurrent
-  // workers own disjoint vertex ranges and process only edges inside them.
+  // processes, with its own scratch and stack, the edges its children passed up that it owns
+  // (owns()), and passes the others up. A leaf scans its sources and processes the edges it
+  // owns, passing the rest (cut edges) up. So an edge is processed (first, and on every restack)
+  // by a node that owns it at that time, and concurrent workers own disjoint vertex ranges.
   //
-  // No locks: processing e = s t (both ends owned by the worker) reads the statuses, targets and
-  // cursors of edges incident to s or t, and writes only
+  // Plain loop: a node owns the edges with both ends in its range. No locks: processing
+  // e = s t reads the statuses, targets and cursors of edges incident to s or t, and writes only
   //  - ci_/cj_ of e and its twin, state_[e], status of e and its twin: e is the worker's own;
   //  - restack(): state_[r] (and the worker's own stack) for a certified r incident to s or t. An
   //    edge is kCertified only after it was processed, and an edge incident to an owned vertex
@@ -287,9 +369,18 @@ class Lmt {
   //    and is processed in full later by an ancestor). So r is the worker's own too, and a
   //    restacked edge of a finished child is processed here, on this node's stack.
   // Every edge read is incident to an owned vertex, so no other worker writes it concurrently
-  // (it would have to own that vertex); a certificate test thus sees a consistent snapshot. No
-  // per-vertex data is written (mark_ belongs to LMT+, which stays sequential). Children's
-  // writes are visible to the parent through std::thread::join.
+  // (it would have to own that vertex); a certificate test thus sees a consistent snapshot.
+  //
+  // LMT+: a node owns the edges whose ends' two-edge neighbourhoods (over the edges not
+  // Impossible when LMT+ starts: the others never change) lie in its range; call these
+  // vertices N2(e). Processing e = s t reads, beyond the plain loop's, the side edges' searches
+  // (edges incident to an apex u, a neighbour of s and t), and restack_plus() reads and writes
+  // state_ and reads the cursors of edges incident to s, t and their common neighbours. All of
+  // these edges that can change have both ends in N2(e), so in the worker's range. A certified r
+  // incident to such a u was processed by this node or a finished descendant (a concurrent
+  // worker owning r would own u), so r, pushed here, is the worker's own as above. The memo of
+  // side-edge searches and the vertex marks are per worker (Scratch). Children's writes are
+  // visible to the parent through std::thread::join.
   //
   // Same result as the sequential loop, whatever the split: the certificate test of an edge
   // (over the triangles the enumeration reports, which depend on the graph only, not on the
@@ -323,7 +414,7 @@ class Lmt {
         if (sh.cancel.load(std::memory_order_relaxed)) return {};
         const std::int32_t end = std::min(hi, v + kBlock);
         // Cut edges (target >= hi > source) are passed up.
-        for (std::uint32_t h : longest_first(v, end, hi, w, &up)) run(h, w);
+        for (std::uint32_t h : longest_first(v, end, lo, hi, w, &up)) run(h, w);
         std::size_t d = sh.done.fetch_add(g_.first[end] - g_.first[v],
                                           std::memory_order_relaxed);
         if (main) sh.tick(static_cast<double>(d) / sh.total);
@@ -364,7 +455,7 @@ class Lmt {
     std::size_t keep = 0;
     for (std::size_t k2 = 0; k2 < up.size(); ++k2) {
       const std::uint32_t h = up[k2];
-      if (g_.target[h] >= hi) {
+      if (!owns(h, lo, hi)) {
         up[keep++] = h;  // still a cut edge: pass it up
         continue;
       }
@@ -417,8 +508,8 @@ class Lmt {
   // these only the ones whose current certificate may contain s t (uses_edge).
   void restack_plus(std::uint32_t e, Scratch& w) {
     std::int32_t s = scan_.source(e), t = g_.target[e];
-    ++stamp_;
-    if (mark_.empty()) mark_.assign(g_.num_points, 0);
+    ++w.stamp;
+    if (w.mark.empty()) w.mark.assign(g_.num_points, 0);
     auto push_all = [&](std::int32_t v) {
       for (std::uint32_t x = g_.first[v]; x < g_.first[v + 1]; ++x) {
         const std::uint32_t r = std::min(x, g_.twin[x]);
@@ -430,9 +521,9 @@ class Lmt {
     push_all(s);
     push_all(t);
     for (std::uint32_t x = g_.first[s]; x < g_.first[s + 1]; ++x)
-      if (g_.status[x] != kImp) mark_[g_.target[x]] = stamp_;
+      if (g_.status[x] != kImp) w.mark[g_.target[x]] = w.stamp;
     for (std::uint32_t x = g_.first[t]; x < g_.first[t + 1]; ++x)
-      if (g_.status[x] != kImp && mark_[g_.target[x]] == stamp_) push_all(g_.target[x]);
+      if (g_.status[x] != kImp && w.mark[g_.target[x]] == w.stamp) push_all(g_.target[x]);
   }
 
   // False only when the LMT+ certificate of the certified primary edge r = a->b, at its cursors
@@ -482,9 +573,10 @@ class Lmt {
           if (!locally_minimal(p_[s], p_[t], p_[u], p_[g_.target[c.i]])) continue;
           if (plus_) {
             if (outer_supported < 0)
-              outer_supported = supported(oi, t) && supported(g_.twin[oj], s);
+              outer_supported = supported(oi, t, w) && supported(g_.twin[oj], s, w);
             if (!outer_supported) break;
-            if (c.supported < 0) c.supported = supported(g_.twin[c.j], t) && supported(c.i, s);
+            if (c.supported < 0)
+              c.supported = supported(g_.twin[c.j], t, w) && supported(c.i, s, w);
             if (!c.supported) continue;
           }
           ii = c.i, ij = c.j;
@@ -504,7 +596,7 @@ class Lmt {
   // where the last one for the pair stopped. That is exact: the triangles passed over were
   // invalid and stay so (statuses only go to Impossible; local minimality against c is fixed),
   // and a search that failed fails for good.
-  bool supported(std::uint32_t x, std::int32_t c) {
+  bool supported(std::uint32_t x, std::int32_t c, Scratch& w) {
     if (is_hull(x)) return true;
     const std::int32_t a = scan_.source(x), b = g_.target[x];
     bool fresh = false;
@@ -512,7 +604,7 @@ class Lmt {
     bool remember = g_.first[a + 1] - g_.first[a] + g_.first[b + 1] - g_.first[b] >=
                     remembered_list_length_;
     SupportCache::Entry& at =
-        remember ? support_.at((std::uint64_t{x} << 32) | static_cast<std::uint32_t>(c), &fresh)
+        remember ? w.support.at((std::uint64_t{x} << 32) | static_cast<std::uint32_t>(c), &fresh)
                  : (fresh = true, scratch);
     if (!fresh && at.i == SupportCache::kNone) return false;
     std::uint32_t i = at.i, j = at.j;
@@ -529,56 +621,15 @@ class Lmt {
     return false;
   }
 
-  // Where each (side edge, apex) search of LMT+ stopped: open addressing, linear probing.
-  class SupportCache {
-   public:
-    static constexpr std::uint32_t kNone = 0xffffffffu;  // the search failed
-    struct Entry {
-      std::uint64_t key;
-      std::uint32_t i, j;
-    };
-    // The entry of `key`; a new one (fresh = true) is empty until the caller fills it.
-    Entry& at(std::uint64_t key, bool* fresh) {
-      if (2 * (size_ + 1) > table_.size()) grow();
-      std::size_t mask = table_.size() - 1, slot = hash(key) & mask;
-      while (table_[slot].key != kEmpty && table_[slot].key != key) slot = (slot + 1) & mask;
-      if (table_[slot].key == kEmpty) {
-        table_[slot] = {key, kNone, kNone};
-        ++size_;
-        *fresh = true;
-      }
-      return table_[slot];
-    }
-
-   private:
-    static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};
-    static std::size_t hash(std::uint64_t key) {
-      return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> 20);
-    }
-    void grow() {
-      std::vector<Entry> old(std::max<std::size_t>(1024, 2 * table_.size()), {kEmpty, 0, 0});
-      old.swap(table_);
-      std::size_t mask = table_.size() - 1;
-      for (const Entry& e : old)
-        if (e.key != kEmpty) {
-          std::size_t slot = hash(e.key) & mask;
-          while (table_[slot].key != kEmpty) slot = (slot + 1) & mask;
-          table_[slot] = e;
-        }
-    }
-    std::vector<Entry> table_;
-    std::size_t size_ = 0;
-  };
-
   MwtGraph& g_;
   const Point* p_;
   Scanner scan_;
   std::vector<std::uint32_t> ci_, cj_;  // per half-edge: cursor of its left-triangle search
   std::vector<std::uint8_t> state_;     // per primary half-edge (the one with source < target)
   Scratch scratch_;  // of the sequential loops
-  std::vector<std::uint32_t> mark_;
-  std::uint32_t stamp_ = 0;
-  SupportCache support_;  // LMT+ only (sequential)
+  // LMT+ on the threads: per vertex v, the least and greatest vertex within two non-Impossible
+  // edges of v (v included).
+  std::vector<std::int32_t> reach_lo_, reach_hi_;
   std::uint32_t remembered_list_length_ = 128;
   bool plus_ = false;
 };
@@ -638,7 +689,7 @@ LmtStats lmt_skeleton(MwtGraph& graph, const Point* points, bool lmt_plus, Progr
   t0 = Clock::now();
   const std::clock_t c0 = std::clock();
   if (leaves >= 2)
-    st.loop_root_edges = lmt.loop_parallel(leaves, Ticker{progress, b1, b2});
+    st.loop_root_edges = lmt.loop_parallel(false, leaves, Ticker{progress, b1, b2});
   else
     lmt.loop(false, Ticker{progress, b1, b2});
   st.cpu_seconds_loop = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
@@ -656,7 +707,10 @@ LmtStats lmt_skeleton(MwtGraph& graph, const Point* points, bool lmt_plus, Progr
   if (lmt_plus) {
     t0 = Clock::now();
     lmt.remember_from(remembered_list_length);
-    lmt.loop(true, Ticker{progress, b3, b4});
+    if (leaves >= 2)
+      st.plus_root_edges = lmt.loop_parallel(true, leaves, Ticker{progress, b3, b4});
+    else
+      lmt.loop(true, Ticker{progress, b3, b4});
     st.seconds_plus = since(t0);
     t0 = Clock::now();
     certain_pass(graph, points, threads, st.possible_plus, st.certain_plus,

@@ -572,9 +572,8 @@ TEST(MwtLmt, LargerRandomSets) {
   }
 }
 
-// The parallel plain loop (Haas §4.4) must give exactly the sequential statuses, for any number
-// of threads (the LMT fixed point does not depend on the processing order), and so must LMT+ run
-// after it. Inputs: uniform, clustered, grid (collinear, ties), points on a circle (about half
+// The parallel loops (Haas §4.4), plain and LMT+, must give exactly the sequential statuses, for
+// any number of threads (the fixed points do not depend on the processing order). Inputs: uniform, clustered, grid (collinear, ties), points on a circle (about half
 // the edges cross the top cut) and a lattice subset.
 TEST(MwtLmt, ParallelLoopGivesSequentialStatuses) {
   std::mt19937_64 rng(51);
@@ -623,6 +622,7 @@ TEST(MwtLmt, ParallelLoopGivesSequentialStatuses) {
         MwtGraph g = g0;
         LmtStats s = lmt_skeleton(g, c.p.data(), plus, nullptr, threads);
         EXPECT_GT(s.loop_root_edges, 0u) << what << ": the parallel loop did not run";
+        if (plus) EXPECT_GT(s.plus_root_edges, 0u) << what << ": LMT+ did not run in parallel";
         ASSERT_TRUE(g.status == ref.status) << what;
         EXPECT_EQ(s.possible_lmt, s1.possible_lmt) << what;
         EXPECT_EQ(s.certain_lmt, s1.certain_lmt) << what;

@@ -41,6 +41,7 @@ struct LmtStats {
   double seconds_plus = 0;         // LMT+ loop
   double cpu_seconds_loop = 0;     // plain LMT loop, CPU time of the process (all threads)
   std::size_t loop_root_edges = 0; // parallel loop: edges postponed up to the root (else 0)
+  std::size_t plus_root_edges = 0; // the same for LMT+
 };
 
 // Sets every half-edge's status (twins equal): Impossible for edges in no locally minimal
@@ -49,9 +50,9 @@ struct LmtStats {
 // `points`, all half-edges Possible except the hull ones (Certain), and the candidate edges a
 // superset of the MWT edges (e.g. the diamond-test edges). With `lmt_plus`, the Aichholzer et al.
 // improvement runs on the edges surviving the plain loop. Progress ticks; cancel throws Canceled.
-// `threads` > 1 runs the plain loop on that many std::threads (Haas §4.4: vertex ranges in
-// Hilbert order, cut edges postponed to the parent; sequential below 64 points per thread);
-// the statuses do not depend on it. The crossing tests run on `threads` too; LMT+ is sequential.
+// `threads` > 1 runs the plain loop and LMT+ on that many std::threads (Haas §4.4: vertex
+// ranges in Hilbert order, cut edges postponed to the parent; sequential below 64 points per
+// thread), and the crossing tests; the statuses do not depend on it.
 // `remembered_list_length`: LMT+ remembers where each side-edge search stopped when the two
 // edge lists it merges hold at least this many edges (exact either way; a memory/time trade).
 LmtStats lmt_skeleton(MwtGraph& graph, const Point* points, bool lmt_plus,
