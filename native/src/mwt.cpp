@@ -66,7 +66,8 @@ MwtResult minimum_weight_triangulation(const Point* input, std::size_t n,
 
   t0 = Clock::now();
   progress.set_stage(0.85, 1.0);
-  MwtFaceResult faces = triangulate_faces(graph, points, &progress, options.max_face_runs);
+  MwtFaceResult faces =
+      triangulate_faces(graph, points, &progress, options.max_face_runs, threads);
   stats.faces = faces.faces;
   stats.simple_faces = faces.simple_faces;
   stats.nonsimple_faces = faces.nonsimple_faces;

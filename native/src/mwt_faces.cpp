@@ -1,10 +1,12 @@
 #include "optimaltin/mwt_faces.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <stdexcept>
 #include <utility>
 
+#include "optimaltin/parallel.hpp"
 #include "optimaltin/radical_sum.hpp"
 #include "optimaltin/union_find.hpp"
 
@@ -468,7 +470,7 @@ MwtUnsolvedFace describe_face(const MwtGraph& g, const Point* p, const Cycle& ou
 }  // namespace
 
 MwtFaceResult triangulate_faces(const MwtGraph& g, const Point* points, Progress* progress,
-                                std::size_t max_dp_runs) {
+                                std::size_t max_dp_runs, unsigned threads) {
   MwtFaceResult r;
   const std::size_t n = g.num_points, nh = g.num_halfedges();
   if (n < 3) return r;
@@ -507,43 +509,84 @@ MwtFaceResult triangulate_faces(const MwtGraph& g, const Point* points, Progress
   Branching branching(g, points, r, dp, max_dp_runs);
   std::vector<std::uint8_t> seen(nc, 0);
   Cycle cyc;
-  // Walks the cycle of cert[c] (out of v) into `cyc`, corners with their wedges.
-  auto walk = [&](std::uint32_t c, std::int32_t v) {
-    cyc.clear();
+  // Walks the cycle of cert[c] (out of v) into `out`, corners with their wedges; with `mark`,
+  // marks its half-edges seen and checks that none was.
+  auto walk_into = [&](std::uint32_t c, std::int32_t v, Cycle& out, bool mark) {
+    out.clear();
     std::uint32_t x = c;
     do {
-      if (seen[x] || cyc.size() >= nc) throw std::logic_error("mwt_faces: broken face walk");
-      seen[x] = 1;
-      cyc.push_back({v, cert[x], kNone});
+      if (mark && (seen[x] || out.size() >= nc))
+        throw std::logic_error("mwt_faces: broken face walk");
+      if (mark) seen[x] = 1;
+      out.push_back({v, cert[x], kNone});
       v = g.target[cert[x]];
       x = next(x);
     } while (x != c);
-    for (std::size_t i = 0; i < cyc.size(); ++i)
-      cyc[i].hi = g.twin[cyc[(i + cyc.size() - 1) % cyc.size()].lo];
+    for (std::size_t i = 0; i < out.size(); ++i)
+      out[i].hi = g.twin[out[(i + out.size() - 1) % out.size()].lo];
   };
-  auto simple_face = [&](const Cycle& f) {
-    ++r.faces, ++r.simple_faces;
-    r.largest_face = std::max(r.largest_face, f.size());
+  auto walk = [&](std::uint32_t c, std::int32_t v) { walk_into(c, v, cyc, true); };
+  // A face with nothing inside, its triangles appended to `out`, its counts to `counts`.
+  auto simple_face_with = [&](const Cycle& f, PolygonDp& dp_, MwtFaceResult& counts,
+                              std::vector<std::int32_t>& out) {
+    ++counts.faces, ++counts.simple_faces;
+    counts.largest_face = std::max(counts.largest_face, f.size());
     if (f.size() == 3) {
-      r.triangles.insert(r.triangles.end(), {f[0].v, f[1].v, f[2].v});
+      out.insert(out.end(), {f[0].v, f[1].v, f[2].v});
       return;
     }
-    ++r.dp_runs, ++r.simple_polygons;
-    if (!dp.run(f.data(), f.size()))
+    ++counts.dp_runs, ++counts.simple_polygons;
+    if (!dp_.run(f.data(), f.size()))
       throw std::logic_error("mwt_faces: the possible edges admit no triangulation of a face");
-    dp.triangles(r.triangles);
+    dp_.triangles(out);
   };
+  auto simple_face = [&](const Cycle& f) { simple_face_with(f, dp, r, r.triangles); };
 
   if (connected) {
-    // Every cycle but the one outside the hull is a face with nothing inside: stream them.
-    for (std::size_t v = 0; v < n; ++v) {
+    // Every cycle but the one outside the hull is a face with nothing inside. They are listed by
+    // one walk each (in the order of their first half-edge), then solved on the threads in
+    // blocks, each thread with its own dynamic program; the blocks' triangles are joined in
+    // order, so the result does not depend on the thread count.
+    std::vector<std::pair<std::uint32_t, std::int32_t>> starts;  // half-edge, its source
+    for (std::size_t v = 0; v < n; ++v)
       for (std::uint32_t c = cfirst[v]; c < cfirst[v + 1]; ++c) {
         if (seen[c]) continue;
         walk(c, static_cast<std::int32_t>(v));
-        if (!g.hull[g.twin[cyc[0].lo]]) simple_face(cyc);
+        if (!g.hull[g.twin[cyc[0].lo]]) starts.push_back({c, static_cast<std::int32_t>(v)});
       }
-      done = static_cast<double>(cfirst[v + 1]) / nc;
-      if (progress) progress->tick(done);
+    constexpr std::size_t kBlock = 1024;
+    const std::size_t blocks = (starts.size() + kBlock - 1) / kBlock;
+    const auto nt =
+        static_cast<unsigned>(std::max<std::size_t>(1, std::min<std::size_t>(threads, blocks)));
+    std::vector<std::vector<std::int32_t>> block_triangles(blocks);
+    std::vector<MwtFaceResult> counts(nt);
+    std::atomic<std::size_t> next_block{0};
+    run_on_threads(nt, [&](unsigned w, const std::atomic<bool>& stop) {
+      // Only the calling thread reports progress; the others poll `stop` the same way (a cancel
+      // then also ends a long face on another thread).
+      Progress stopper([&stop](double) { return !stop.load(std::memory_order_relaxed); });
+      double unused = 0.0;
+      PolygonDp own(g, points, counts[w], w == 0 ? progress : &stopper, w == 0 ? &done : &unused);
+      Cycle face;
+      for (std::size_t b; !stop.load(std::memory_order_relaxed) && (b = next_block++) < blocks;) {
+        for (std::size_t i = b * kBlock; i < std::min(starts.size(), (b + 1) * kBlock); ++i) {
+          walk_into(starts[i].first, starts[i].second, face, false);
+          simple_face_with(face, own, counts[w], block_triangles[b]);
+        }
+        if (w == 0) {
+          done = static_cast<double>(std::min(blocks, next_block.load())) / blocks;
+          if (progress) progress->tick(done);
+        }
+      }
+    });
+    for (const MwtFaceResult& c : counts) {
+      r.faces += c.faces, r.simple_faces += c.simple_faces, r.dp_runs += c.dp_runs;
+      r.simple_polygons += c.simple_polygons, r.exact_decisions += c.exact_decisions;
+      r.largest_face = std::max(r.largest_face, c.largest_face);
+    }
+    for (std::vector<std::int32_t>& t : block_triangles) {
+      r.triangles.insert(r.triangles.end(), t.begin(), t.end());
+      std::vector<std::int32_t>().swap(t);
     }
     return r;
   }

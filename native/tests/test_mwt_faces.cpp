@@ -10,14 +10,18 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <map>
 #include <random>
 #include <set>
 #include <vector>
 
+#include "optimaltin/hilbert.hpp"
+#include "optimaltin/mwt_diamond.hpp"
 #include "optimaltin/mwt_faces.hpp"
 #include "optimaltin/mwt_halfedges.hpp"
+#include "optimaltin/mwt_lmt.hpp"
 #include "optimaltin/radical_sum.hpp"
 
 using namespace optimaltin;
@@ -545,5 +549,44 @@ TEST(MwtFaces, UnsolvedFaceDescription) {
     std::array<std::int32_t, 3> t{full.triangles[i], full.triangles[i + 1], full.triangles[i + 2]};
     std::sort(t.begin(), t.end());
     EXPECT_TRUE(cand.count(t));
+  }
+}
+
+// With a connected certain graph the faces are solved on the threads: the triangles (in order)
+// and every count must be those of one thread, and a cancel must stop them. Inputs through the
+// pipeline's own stages: uniform points, and a jittered grid (many exact ties in the dynamic
+// programs).
+TEST(MwtFaces, SameResultForAnyThreadCount) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<Pts> inputs(2);
+  for (int k = 0; k < 20000; ++k) inputs[0].push_back({u(rng), u(rng)});
+  for (int i = 0; i < 120; ++i)
+    for (int j = 0; j < 120; ++j)
+      if (u(rng) < 0.9) inputs[1].push_back({double(i), double(j) + (u(rng) < 0.2 ? 0.5 : 0.0)});
+  for (Pts& raw : inputs) {
+    std::vector<std::int32_t> order = hilbert_order(raw.data(), raw.size());
+    Pts p;
+    for (std::int32_t i : order) p.push_back(raw[i]);
+    MwtGraph g = build_halfedges(p.data(), p.size(), diamond_edges(p.data(), p.size()));
+    lmt_skeleton(g, p.data(), true);
+    MwtFaceResult one = triangulate_faces(g, p.data());
+    ASSERT_TRUE(one.unsolved.empty());
+    ASSERT_EQ(one.nonsimple_faces, 0u);  // connected: the parallel path
+    EXPECT_GT(one.dp_runs, 100u);
+    if (&raw == &inputs[1]) EXPECT_GT(one.exact_decisions, 0u);
+    for (unsigned threads : {2u, 3u, 8u}) {
+      SCOPED_TRACE(threads);
+      MwtFaceResult r = triangulate_faces(g, p.data(), nullptr, 5000, threads);
+      EXPECT_TRUE(r.triangles == one.triangles);
+      EXPECT_EQ(r.faces, one.faces);
+      EXPECT_EQ(r.simple_faces, one.simple_faces);
+      EXPECT_EQ(r.simple_polygons, one.simple_polygons);
+      EXPECT_EQ(r.dp_runs, one.dp_runs);
+      EXPECT_EQ(r.exact_decisions, one.exact_decisions);
+      EXPECT_EQ(r.largest_face, one.largest_face);
+    }
+    Progress cancel([](double) { return false; }, std::chrono::milliseconds(0));
+    EXPECT_THROW(triangulate_faces(g, p.data(), &cancel, 5000, 2), Canceled);
   }
 }

@@ -36,7 +36,8 @@ edges the plain one leaves: fewer possible edges, smaller faces, more time on de
 The optimum is the same either way; on LiDAR scan lines (long gaps with many points on their
 sides) LMT+ takes about half of the time (18 000 Delft points: 3.2–3.8 s, 2.0 s without it).<br>
 <b>THREADS</b> (default 0 = all cores): threads for the diamond filter, the half-edge sort, the
-LMT and LMT+ loops and the crossing tests (the result does not depend on the count).<br>
+LMT and LMT+ loops, the crossing tests and the faces (the result does not depend on the
+count).<br>
 <b>TIME_LIMIT</b> (seconds, default 600): the budget of the integer programs together. A face not
 solved to proven optimality in time keeps the best solution found; OPTIMAL is then false and
 LOWER_BOUND says how far the result may be from the minimum.</p>

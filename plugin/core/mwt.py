@@ -52,7 +52,8 @@ def mwt(points, z=None, lmt_plus=True, threads=0, time_limit=600.0, progress=Non
     points : PointSet, or array_like (n, 2) of x, y (``z`` optional: zeros without it)
     lmt_plus : bool, run the improved LMT-skeleton (Aichholzer et al.) after the plain one
     threads : int, worker threads for the diamond filter, the half-edge sort, the LMT and LMT+
-        loops and the crossing tests (0 = all cores; the result is the same for any count)
+        loops, the crossing tests and the faces (0 = all cores; the result is the same for any
+        count)
     time_limit : float, seconds for the faces solved by the integer program together
     progress, is_canceled : callables as in ``delaunay``
     log : callable(str), optional, receives notes on faces solved by the integer program

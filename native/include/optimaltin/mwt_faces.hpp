@@ -79,8 +79,10 @@ struct MwtFaceResult {
 
 // Triangulates every face of the certain edges of `graph` (statuses set by the LMT-skeleton)
 // optimally. `max_dp_runs` caps the branching of one face with inner components. Progress ticks
-// in the face loop; cancel throws Canceled.
+// in the face loop; cancel throws Canceled. When the certain edges are connected (the usual
+// case), the faces are solved on `threads` threads; the result does not depend on the count.
 MwtFaceResult triangulate_faces(const MwtGraph& graph, const Point* points,
-                                Progress* progress = nullptr, std::size_t max_dp_runs = 5000);
+                                Progress* progress = nullptr, std::size_t max_dp_runs = 5000,
+                                unsigned threads = 1);
 
 }  // namespace optimaltin
