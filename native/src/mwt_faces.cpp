@@ -485,15 +485,21 @@ MwtFaceResult triangulate_faces(const MwtGraph& g, const Point* points, Progress
   }
   const std::size_t nc = cert.size();
   // Successor in the face walk of certain half-edge cert[c] (u -> v): the certain half-edge out
-  // of v just clockwise of v -> u.
-  auto next = [&](std::uint32_t c) -> std::uint32_t {
-    std::uint32_t h = cert[c];
-    std::int32_t v = g.target[h];
-    auto lo = cert.begin() + cfirst[v], hi = cert.begin() + cfirst[v + 1];
-    auto it = std::lower_bound(lo, hi, g.twin[h]);
-    if (it == hi || *it != g.twin[h]) throw std::logic_error("mwt_faces: twin not certain");
-    return static_cast<std::uint32_t>((it == lo ? hi : it) - cert.begin()) - 1;
-  };
+  // of v just clockwise of v -> u (vertex ranges on the threads).
+  std::vector<std::uint32_t> succ(nc);
+  const unsigned parts =
+      std::max(1u, std::min<unsigned>(threads, static_cast<unsigned>(n / 1024 + 1)));
+  run_on_threads(parts, [&](unsigned w, const std::atomic<bool>&) {
+    for (std::size_t v = n * w / parts; v < n * (w + 1) / parts; ++v)
+      for (std::uint32_t c = cfirst[v]; c < cfirst[v + 1]; ++c) {
+        std::uint32_t h = cert[c];
+        std::int32_t t = g.target[h];
+        auto lo = cert.begin() + cfirst[t], hi = cert.begin() + cfirst[t + 1];
+        auto it = std::lower_bound(lo, hi, g.twin[h]);
+        if (it == hi || *it != g.twin[h]) throw std::logic_error("mwt_faces: twin not certain");
+        succ[c] = static_cast<std::uint32_t>((it == lo ? hi : it) - cert.begin()) - 1;
+      }
+  });
   UnionFind uf(n);
   bool connected = true;
   for (std::size_t v = 0; v < n; ++v) {
@@ -520,7 +526,7 @@ MwtFaceResult triangulate_faces(const MwtGraph& g, const Point* points, Progress
       if (mark) seen[x] = 1;
       out.push_back({v, cert[x], kNone});
       v = g.target[cert[x]];
-      x = next(x);
+      x = succ[x];
     } while (x != c);
     for (std::size_t i = 0; i < out.size(); ++i)
       out[i].hi = g.twin[out[(i + out.size() - 1) % out.size()].lo];
@@ -551,8 +557,14 @@ MwtFaceResult triangulate_faces(const MwtGraph& g, const Point* points, Progress
     for (std::size_t v = 0; v < n; ++v)
       for (std::uint32_t c = cfirst[v]; c < cfirst[v + 1]; ++c) {
         if (seen[c]) continue;
-        walk(c, static_cast<std::int32_t>(v));
-        if (!g.hull[g.twin[cyc[0].lo]]) starts.push_back({c, static_cast<std::int32_t>(v)});
+        std::size_t length = 0;
+        std::uint32_t x = c;
+        do {
+          if (seen[x] || ++length > nc) throw std::logic_error("mwt_faces: broken face walk");
+          seen[x] = 1;
+          x = succ[x];
+        } while (x != c);
+        if (!g.hull[g.twin[cert[c]]]) starts.push_back({c, static_cast<std::int32_t>(v)});
       }
     constexpr std::size_t kBlock = 1024;
     const std::size_t blocks = (starts.size() + kBlock - 1) / kBlock;
