@@ -86,10 +86,12 @@ void run(const std::string& what, const std::vector<Point>& input, int seed, uns
       "{\"tool\": \"bench_mwt_diamond\", \"input\": \"%s\", \"n\": %zu, \"seed\": %d, "
       "\"threads\": %u, \"edges\": %zu, \"edges_per_point\": %.4f, \"visited_mean\": %.2f, "
       "\"visited_sd\": %.2f, \"visited_min\": %zu, \"visited_max\": %zu, \"full_cover\": %zu, "
-      "\"verified\": %zu, \"verified_tree\": %zu, \"seconds\": %.3f, \"cpu_seconds\": %.3f, \"us_per_point\": %.3f, "
+      "\"verified\": %zu, \"verified_tree\": %zu, \"verified_queue\": %zu, \"seconds\": %.3f, "
+      "\"cpu_seconds\": %.3f, \"us_per_point\": %.3f, "
       "\"cpu_us_per_point\": %.3f, \"hash\": \"%016llx\"}\n",
       what.c_str(), p.size(), seed, threads, e.size(), double(e.size()) / dn, st.visited_mean,
-      st.visited_sd, st.visited_min, st.visited_max, st.full_cover, st.verified, st.verified_tree, wall, cpu,
+      st.visited_sd, st.visited_min, st.visited_max, st.full_cover, st.verified, st.verified_tree,
+      st.verified_queue, wall, cpu,
       1e6 * wall / dn, 1e6 * cpu / dn, static_cast<unsigned long long>(h));
   std::fflush(stdout);
 }

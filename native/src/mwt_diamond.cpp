@@ -247,22 +247,23 @@ class NearSet {
 // a computed key >= key(t) (a near tie). Every point inside a triangle of st or strictly between s
 // and t is that close (the triangles' farthest points from s are t and the apex, at |st| / (2 cos
 // alpha') < |st|). So the edge is decided exactly by (1) all of N within the angular window of
-// the triangles, (2) the subtrees of the pruned nodes meeting the triangles' bounding box, when
-// (3) no queued key is within the rounding of key(t): computed squared distances are off by
-// < 4.1u relatively, so |sp| <= |st| implies key(p) <= key(t) (1 + 8.3u) < key(t) (1 + 1e-14),
-// and the queue's least key bounds every key not yet popped (box keys are monotone lower bounds),
-// likewise a pruned node's key bounds those of its points. Pseudo-angles of usable vectors are
+// the triangles, (2) the subtrees of the pruned nodes meeting the triangles' bounding box, and
+// (3) when a queued key is within the rounding of key(t) (a near tie: equal distances on grids),
+// the queued nodes and the rest of the opened leaves with such keys, in that box: computed
+// squared distances are off by < 4.1u relatively, so |sp| <= |st| implies key(p) <= key(t)
+// (1 + 8.3u) < key(t) (1 + 1e-14), and a queued item's key bounds the keys of its points (box
+// keys are monotone lower bounds), likewise a pruned node's. Pseudo-angles of usable vectors are
 // within 5u of the truth and pseudo-angle differences never exceed angle differences, so N's
 // points inside a triangle (angle < alpha' = 0.6830 from t's direction, seen from s) are within
 // kWindow = 0.69 of pa(t); a point exactly on the ray s->t is within 10u of it (kTie). If any of
-// this is not guaranteed (an unusable vector in the search, the scan cut at kScan, a near tie,
-// too many pruned nodes), the whole tree is searched in the bounding box, as before.
+// this is not guaranteed (an unusable vector in the search, the scan cut at kScan, too many
+// pruned nodes), the whole tree is searched in the bounding box.
 class SourceSearch {
  public:
   SourceSearch(const Point* points, const MwtQuadtree& tree)
       : pts_(points), tree_(tree), search_(tree) {}
 
-  std::size_t visited = 0, verified = 0, verified_tree = 0;
+  std::size_t visited = 0, verified = 0, verified_tree = 0, verified_queue = 0;
   bool full = false;
 
   void run(std::int32_t s, std::vector<MwtEdge>& out) {
@@ -520,17 +521,27 @@ class SourceSearch {
     };
     const double limit = d2t * kTieFactor;
     if (!complete || any_unusable_ || !near_.at(pos).usable || !(d2t > 0) ||
-        !(search_.peek_key() > limit) || pruned_.size() > kMaxPruned) {
+        pruned_.size() > kMaxPruned) {
       ++verified_tree;
       tree_.for_each_in_box(xmin, ymin, xmax, ymax, visit);
       return !between && !(left && right);
     }
     const MwtQuadtree::Node* nodes = tree_.nodes().data();
-    for (const Pruned& pr : pruned_) {
-      if (pr.key > limit) continue;
-      const MwtQuadtree::Node& b = nodes[pr.node];
-      if (b.xmin > xmax || b.xmax < xmin || b.ymin > ymax || b.ymax < ymin) continue;
-      if (!tree_.for_each_in_box(pr.node, xmin, ymin, xmax, ymax, visit)) break;
+    auto visit_node = [&](std::uint32_t node) {
+      const MwtQuadtree::Node& b = nodes[node];
+      if (b.xmin > xmax || b.xmax < xmin || b.ymin > ymax || b.ymax < ymin) return true;
+      return tree_.for_each_in_box(node, xmin, ymin, xmax, ymax, visit);
+    };
+    for (const Pruned& pr : pruned_)
+      if (pr.key <= limit && !visit_node(pr.node)) return !between && !(left && right);
+    // Near ties (equal distances on grids): the points still queued within the rounding of
+    // key(t) may be closer than t.
+    if (!(search_.peek_key() > limit)) {
+      ++verified_queue;
+      search_.for_each_queued(limit, visit_node, [&](std::int32_t p) {
+        const Point& q = pts_[p];
+        return !(q.x >= xmin && q.x <= xmax && q.y >= ymin && q.y <= ymax) || visit(p);
+      });
     }
     return !between && !(left && right);
   }
@@ -566,7 +577,7 @@ std::vector<MwtEdge> diamond_edges(const Point* points, std::size_t n, Progress*
   // sums).
   struct Worker {
     std::vector<MwtEdge> out;
-    std::uint64_t sum = 0, sum2 = 0, full = 0, verified = 0, verified_tree = 0;
+    std::uint64_t sum = 0, sum2 = 0, full = 0, verified = 0, verified_tree = 0, verified_queue = 0;
     std::size_t vmin = std::numeric_limits<std::size_t>::max(), vmax = 0;
   };
   constexpr std::size_t kChunk = 512;
@@ -596,7 +607,8 @@ std::vector<MwtEdge> diamond_edges(const Point* points, std::size_t n, Progress*
       }
       me.verified += search.verified;
       me.verified_tree += search.verified_tree;
-      search.verified = search.verified_tree = 0;
+      me.verified_queue += search.verified_queue;
+      search.verified = search.verified_tree = search.verified_queue = 0;
     }
   });
 
@@ -631,7 +643,7 @@ std::vector<MwtEdge> diamond_edges(const Point* points, std::size_t n, Progress*
   }
 
   if (stats) {
-    std::uint64_t sum = 0, sum2 = 0, full = 0, verified = 0, verified_tree = 0;
+    std::uint64_t sum = 0, sum2 = 0, full = 0, verified = 0, verified_tree = 0, verified_queue = 0;
     std::size_t vmin = n, vmax = 0;
     for (const Worker& w : workers) {
       sum += w.sum;
@@ -639,6 +651,7 @@ std::vector<MwtEdge> diamond_edges(const Point* points, std::size_t n, Progress*
       full += w.full;
       verified += w.verified;
       verified_tree += w.verified_tree;
+      verified_queue += w.verified_queue;
       vmin = std::min(vmin, w.vmin);
       vmax = std::max(vmax, w.vmax);
     }
@@ -653,6 +666,7 @@ std::vector<MwtEdge> diamond_edges(const Point* points, std::size_t n, Progress*
     stats->full_cover = full;
     stats->verified = verified;
     stats->verified_tree = verified_tree;
+    stats->verified_queue = verified_queue;
   }
   return out;
 }

@@ -302,6 +302,34 @@ TEST(MwtQuadtree, NearestNeighboursInOrderAndComplete) {
       EXPECT_EQ(count, p.size());
       for (int v : seen) EXPECT_EQ(v, 1);
     }
+    // Part way through a search, for_each_queued(limit) reaches (through the queued nodes and
+    // the opened leaves) every point not yet returned with key <= limit, and none returned.
+    for (int q = 0; q < 20; ++q) {
+      Point from = p[static_cast<std::size_t>(q * 61) % p.size()];
+      search.start(from);
+      std::vector<char> returned(p.size(), 0);
+      std::int32_t i;
+      double d2 = 0.0;
+      for (int k = 0; k <= q * 7 && search.next(i, d2); ++k) returned[i] = 1;
+      const double limit = d2 * (1 + 0.1 * (q % 3));
+      std::vector<int> reached(p.size(), 0);
+      search.for_each_queued(
+          limit,
+          [&](std::uint32_t node) {
+            return tree.for_each_in_box(node, -1e300, -1e300, 1e300, 1e300, [&](std::int32_t j) {
+              ++reached[j];
+              return true;
+            });
+          },
+          [&](std::int32_t j) {
+            ++reached[j];
+            return true;
+          });
+      for (std::size_t j = 0; j < p.size(); ++j) {
+        if (returned[j]) EXPECT_EQ(reached[j], 0) << j;
+        else if (distance2(p[j], from) <= limit) EXPECT_EQ(reached[j], 1) << j;
+      }
+    }
     // Box queries return exactly the points in the box.
     std::uniform_real_distribution<double> u(-0.1, 1.1);
     for (int q = 0; q < 20; ++q) {
@@ -431,15 +459,24 @@ TEST(MwtDiamond, ClusteredWithOutliersMatchesBruteForce) {
 }
 
 TEST(MwtDiamond, VerificationPathsAreExercised) {
-  // Random points: decided through N and the pruned nodes alone; grids (ties of distance) and
-  // points next to a huge empty region also take the fallback through the whole tree.
+  // Random points: decided through N and the pruned nodes alone; grids (ties of distance) also
+  // look at the queued nodes; points around a large empty disk (long scans of N) take the
+  // fallback through the whole tree.
   DiamondStats st;
   fast_diamond(hilbert_sorted(uniform(2000, 5)), &st);
   EXPECT_GT(st.verified, 0u);
+  EXPECT_EQ(st.verified_queue, 0u);
   DiamondStats sg;
   fast_diamond(hilbert_sorted(grid(30, 30)), &sg);
-  EXPECT_GT(sg.verified_tree, 0u);
-  EXPECT_LT(sg.verified_tree, sg.verified);
+  EXPECT_GT(sg.verified_queue, 0u);
+  EXPECT_LT(sg.verified_queue + sg.verified_tree, sg.verified);
+  std::vector<Point> ring = uniform(300, 6);
+  for (int i = 0; i < 400; ++i)
+    ring.push_back({3 + std::cos(i * 0.0157079632679), 3 + std::sin(i * 0.0157079632679)});
+  DiamondStats sr;
+  fast_diamond(hilbert_sorted(ring), &sr);
+  EXPECT_GT(sr.verified_tree, 0u);
+  EXPECT_LT(sr.verified_tree, sr.verified);
 }
 
 TEST(MwtDiamond, NearTieOfDistancesInsideTheTriangle) {

@@ -43,6 +43,7 @@ struct DiamondStats {
   std::size_t full_cover = 0;        // searches whose dead sectors ended up covering all of 2 pi
   std::size_t verified = 0;          // local test undecided: verified against the quadtree
   std::size_t verified_tree = 0;     // of these, searched from the root (not only pruned nodes)
+  std::size_t verified_queue = 0;    // of the others, also in the queued nodes (near ties)
 };
 
 // True when p is strictly inside the isosceles triangle with base st, base angle atan(c) and

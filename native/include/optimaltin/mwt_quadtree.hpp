@@ -100,6 +100,24 @@ class NearestNeighborSearch {
   // A lower bound on the keys of all points not yet returned (+infinity when none is left).
   double peek_key() const { return heap_.empty() ? INFINITY : heap_[0].key; }
 
+  // The points not yet returned whose keys may be at most `limit`: calls node(index) for every
+  // queued node with key <= limit (its points' keys are >= its key) and point(index) for every
+  // point of an opened leaf not yet returned with key <= limit, until one returns false.
+  // Returns false iff stopped early.
+  template <class NodeVisit, class PointVisit>
+  bool for_each_queued(double limit, NodeVisit&& node, PointVisit&& point) const {
+    for (const Item& it : heap_) {
+      if (!(it.key <= limit)) continue;
+      if (it.ref & kCursor) {
+        for (std::uint32_t pos = it.ref & ~kCursor; pos < it.end && leaf_[pos].d2 <= limit; ++pos)
+          if (!point(static_cast<std::int32_t>(leaf_[pos].index))) return false;
+      } else if (!node(it.ref)) {
+        return false;
+      }
+    }
+    return true;
+  }
+
  private:
   struct Item {
     double key;
