@@ -413,7 +413,7 @@ class Lmt {
       for (std::int32_t v = lo; v < hi; v += kBlock) {
         if (sh.cancel.load(std::memory_order_relaxed)) return {};
         const std::int32_t end = std::min(hi, v + kBlock);
-        // Cut edges (target >= hi > source) are passed up.
+        // The edges it does not own (cut edges) are passed up.
         for (std::uint32_t h : longest_first(v, end, lo, hi, w, &up)) run(h, w);
         std::size_t d = sh.done.fetch_add(g_.first[end] - g_.first[v],
                                           std::memory_order_relaxed);

@@ -573,8 +573,9 @@ TEST(MwtLmt, LargerRandomSets) {
 }
 
 // The parallel loops (Haas §4.4), plain and LMT+, must give exactly the sequential statuses, for
-// any number of threads (the fixed points do not depend on the processing order). Inputs: uniform, clustered, grid (collinear, ties), points on a circle (about half
-// the edges cross the top cut) and a lattice subset.
+// any number of threads (the fixed points do not depend on the processing order). Inputs:
+// uniform, clustered, grid (collinear, ties), points on a circle (about half the edges cross the
+// top cut) and a lattice subset.
 TEST(MwtLmt, ParallelLoopGivesSequentialStatuses) {
   std::mt19937_64 rng(51);
   struct Case {
