@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <numeric>
 #include <stdexcept>
 
@@ -15,6 +16,13 @@ std::int32_t MwtGraph::source(std::uint32_t h) const {
 }
 
 namespace {
+
+// Increasing with the counter-clockwise angle of (dx, dy) from the positive x axis, in [0, 4)
+// (up to rounding: a pre-sort key, not a decision).
+double pseudo_angle(double dx, double dy) {
+  const double r = dy / (std::fabs(dx) + std::fabs(dy));
+  return dx >= 0 ? (dy >= 0 ? r : 4 + r) : 2 - r;
+}
 
 // 0 for directions in [0, pi), 1 for [pi, 2 pi). The sign of a difference of doubles is exact.
 int half(const Point& o, const Point& p) {
@@ -31,8 +39,27 @@ bool angle_less(const Point& o, const Point& b, const Point& c) {
 }
 
 std::vector<std::int32_t> hull_boundary(const Point* points, std::size_t n) {
-  std::vector<std::int32_t> order(n);
-  std::iota(order.begin(), order.end(), 0);
+  // Akl-Toussaint: a point strictly inside the quadrilateral of the leftmost, lowest, rightmost
+  // and highest points is inside the hull, not on its boundary (exact tests; a degenerate side
+  // keeps everything).
+  if (n == 0) return {};
+  std::int32_t left = 0, low = 0, right = 0, high = 0;
+  for (std::size_t i = 1; i < n; ++i) {
+    const Point& q = points[i];
+    const auto k = static_cast<std::int32_t>(i);
+    if (q.x < points[left].x) left = k;
+    if (q.y < points[low].y) low = k;
+    if (q.x > points[right].x) right = k;
+    if (q.y > points[high].y) high = k;
+  }
+  const std::int32_t quad[4] = {left, low, right, high};
+  std::vector<std::int32_t> order;
+  for (std::size_t i = 0; i < n; ++i) {
+    bool inside = true;
+    for (int k = 0; k < 4 && inside; ++k)
+      inside = orient_filtered(points[quad[k]], points[quad[(k + 1) % 4]], points[i]) > 0;
+    if (!inside) order.push_back(static_cast<std::int32_t>(i));
+  }
   std::sort(order.begin(), order.end(),
             [&](std::int32_t a, std::int32_t b) { return lex_less(points[a], points[b]); });
   // Andrew's monotone chain keeping collinear boundary points (pop only on a right turn).
@@ -77,6 +104,7 @@ MwtGraph build_halfedges(const Point* points, std::size_t n, const std::vector<M
       std::max(1u, std::min<unsigned>(threads, static_cast<unsigned>(n / 1024 + 1)));
   run_on_threads(nt, [&](unsigned w, const std::atomic<bool>& stop) {
     struct Slot {
+      double key;  // approximates the angle: only the pre-sort uses it
       std::int32_t target;
       std::uint32_t edge;
     };
@@ -88,11 +116,20 @@ MwtGraph build_halfedges(const Point* points, std::size_t n, const std::vector<M
       buf.clear();
       for (std::uint32_t h = g.first[v]; h < g.first[v + 1]; ++h) {
         const MwtEdge& e = edges[g.twin[h]];
-        buf.push_back({e.s == static_cast<std::int32_t>(v) ? e.t : e.s, g.twin[h]});
+        const std::int32_t t = e.s == static_cast<std::int32_t>(v) ? e.t : e.s;
+        buf.push_back({pseudo_angle(points[t].x - o.x, points[t].y - o.y), t, g.twin[h]});
       }
-      std::sort(buf.begin(), buf.end(), [&](const Slot& a, const Slot& b) {
-        return angle_less(o, points[a.target], points[b.target]);
-      });
+      // Sorted by the rounded key, then put in the exact order by insertion (a total order: no
+      // two candidate edges of a vertex share a ray, the nearer point would lie on the other).
+      // The insertion does the exact comparisons, about one per slot when the keys were right.
+      std::sort(buf.begin(), buf.end(), [](const Slot& a, const Slot& b) { return a.key < b.key; });
+      for (std::size_t i = 1; i < buf.size(); ++i) {
+        const Slot x = buf[i];
+        std::size_t j = i;
+        for (; j > 0 && angle_less(o, points[x.target], points[buf[j - 1].target]); --j)
+          buf[j] = buf[j - 1];
+        buf[j] = x;
+      }
       std::uint32_t h = g.first[v];
       for (const Slot& x : buf) g.target[h] = x.target, g.twin[h++] = x.edge;
       if (w == 0 && progress) progress->tick(0.2 + 0.6 * (v - lo) / (hi - lo));

@@ -1,6 +1,8 @@
 // The candidate-edge graph: CCW order per source, twins, hull flags (mwt_halfedges).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <random>
 
 #include "optimaltin/hilbert.hpp"
@@ -105,4 +107,46 @@ TEST(MwtHalfedges, MissingHullEdgeIsReported) {
   std::vector<Point> p = {{0, 0}, {1, 0}, {0, 1}, {1, 1}};
   std::vector<MwtEdge> edges = {{0, 1}, {0, 2}, {1, 3}, {0, 3}};  // hull edge 2-3 missing
   EXPECT_THROW(build_halfedges(p.data(), p.size(), edges), std::invalid_argument);
+}
+
+// The hull boundary (collinear boundary points included) against brute force: v is on it iff
+// some line through v and another point has every point on its left or on it. Inputs with ties
+// among the extreme coordinates (grids, several leftmost points), a triangle's worth of extremes
+// (the quadrilateral filter degenerates) and random sets.
+TEST(MwtHalfedges, HullBoundaryMatchesBruteForce) {
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::uniform_int_distribution<int> k(0, 6);
+  std::vector<std::vector<Point>> inputs;
+  for (int trial = 0; trial < 30; ++trial) {
+    std::vector<Point> p;
+    // At most 20 points: the right triangle of the integer grid holds 28.
+    while (p.size() < static_cast<std::size_t>(4 + trial % 17)) {
+      Point q = trial % 3 == 0 ? Point{u(rng), u(rng)} : Point{double(k(rng)), double(k(rng))};
+      if (trial % 3 == 2) q.y = std::min(q.y, 6.0 - q.x);  // a right triangle: 3 extremes
+      if (std::find(p.begin(), p.end(), q) == p.end()) p.push_back(q);
+    }
+    inputs.push_back(p);
+  }
+  for (const std::vector<Point>& p : inputs) {
+    bool collinear = true;
+    for (std::size_t i = 2; i < p.size(); ++i) collinear &= orient(p[0], p[1], p[i]) == 0;
+    if (collinear) continue;
+    std::vector<std::int32_t> hull = hull_boundary(p.data(), p.size());
+    std::vector<char> on(p.size(), 0);
+    for (std::int32_t v : hull) on[v] = 1;
+    EXPECT_EQ(std::count(on.begin(), on.end(), 1), static_cast<long>(hull.size()));  // once each
+    for (std::size_t v = 0; v < p.size(); ++v) {
+      bool supported = false;
+      for (std::size_t w = 0; w < p.size() && !supported; ++w) {
+        if (w == v) continue;
+        supported = true;
+        for (const Point& q : p) supported &= orient(p[v], p[w], q) >= 0;
+      }
+      EXPECT_EQ(on[v] != 0, supported) << v;
+    }
+    for (std::size_t i = 0; i < hull.size(); ++i)  // counter-clockwise, every point left or on
+      for (const Point& q : p)
+        EXPECT_GE(orient(p[hull[i]], p[hull[(i + 1) % hull.size()]], q), 0);
+  }
 }
