@@ -39,12 +39,7 @@ int angle_sign(const Point& o, const Point& q, const Point& p, int sigma) {
   return static_cast<int>(CGAL::sign(ev));
 }
 
-// Moret & Shapiro's pseudo-angle sign(y) (1 - x / (|x| + |y|)), sign(0) = 1: strictly monotone in
-// the polar angle over (-pi, pi], values in (-2, 2]; |d pa / d angle| lies in [1/2, 1].
-inline double pseudo_angle(double x, double y) {
-  double a = 1.0 - x / (std::fabs(x) + std::fabs(y));
-  return y < 0 ? -a : a;
-}
+// pseudo_angle (predicates.hpp): values in (-2, 2], |d pa / d angle| in [1/2, 1].
 
 // Vectors whose pseudo-angles and squared lengths obey the relative error bounds below.
 inline bool angle_usable(double x, double y) {

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <atomic>
-#include <cmath>
 #include <numeric>
 #include <stdexcept>
 
@@ -19,9 +18,9 @@ namespace {
 
 // Increasing with the counter-clockwise angle of (dx, dy) from the positive x axis, in [0, 4)
 // (up to rounding: a pre-sort key, not a decision).
-double pseudo_angle(double dx, double dy) {
-  const double r = dy / (std::fabs(dx) + std::fabs(dy));
-  return dx >= 0 ? (dy >= 0 ? r : 4 + r) : 2 - r;
+double angle_key(double dx, double dy) {
+  const double pa = pseudo_angle(dx, dy);
+  return pa < 0 ? pa + 4 : pa;
 }
 
 // 0 for directions in [0, pi), 1 for [pi, 2 pi). The sign of a difference of doubles is exact.
@@ -117,7 +116,7 @@ MwtGraph build_halfedges(const Point* points, std::size_t n, const std::vector<M
       for (std::uint32_t h = g.first[v]; h < g.first[v + 1]; ++h) {
         const MwtEdge& e = edges[g.twin[h]];
         const std::int32_t t = e.s == static_cast<std::int32_t>(v) ? e.t : e.s;
-        buf.push_back({pseudo_angle(points[t].x - o.x, points[t].y - o.y), t, g.twin[h]});
+        buf.push_back({angle_key(points[t].x - o.x, points[t].y - o.y), t, g.twin[h]});
       }
       // Sorted by the rounded key, then put in the exact order by insertion (a total order: no
       // two candidate edges of a vertex share a ray, the nearer point would lie on the other).

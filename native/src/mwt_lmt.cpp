@@ -228,7 +228,7 @@ class Lmt {
     const auto n = static_cast<std::int32_t>(g_.num_points);
     for (std::int32_t v = 0; v < n; v += kBlock) {
       const std::int32_t end = std::min(n, v + kBlock);
-      for (std::uint32_t h : longest_first(v, end, 0, n, scratch_)) run(h, scratch_);
+      for (const auto& [length, h] : longest_first(v, end, 0, n, scratch_)) run(h, scratch_);
       tick(static_cast<double>(g_.first[end]) / m);
     }
   }
@@ -296,8 +296,7 @@ class Lmt {
   struct Scratch {
     std::vector<Cursor> inner;
     std::vector<std::uint32_t> stack;
-    std::vector<std::pair<double, std::uint32_t>> lengths;
-    std::vector<std::uint32_t> block;
+    std::vector<std::pair<double, std::uint32_t>> block;  // (-squared length, half-edge)
     // LMT+ only: where side-edge searches stopped, and per-vertex marks.
     SupportCache support;
     std::vector<std::uint32_t> mark;
@@ -313,13 +312,12 @@ class Lmt {
   static constexpr std::int32_t kBlock = 256;
 
   // The unvisited Possible primary edges out of sources [lo, hi) that the worker owning
-  // vertices [own_lo, own_hi) may process, longest first (ties by half-edge); the others are
-  // appended to `cut`.
-  const std::vector<std::uint32_t>& longest_first(std::int32_t lo, std::int32_t hi,
-                                                  std::int32_t own_lo, std::int32_t own_hi,
-                                                  Scratch& w,
-                                                  std::vector<std::uint32_t>* cut = nullptr) {
-    auto& lengths = w.lengths;
+  // vertices [own_lo, own_hi) may process, longest first (ties by half-edge), as
+  // (-squared length, half-edge); the others are appended to `cut`.
+  const std::vector<std::pair<double, std::uint32_t>>& longest_first(
+      std::int32_t lo, std::int32_t hi, std::int32_t own_lo, std::int32_t own_hi, Scratch& w,
+      std::vector<std::uint32_t>* cut = nullptr) {
+    auto& lengths = w.block;
     lengths.clear();
     for (std::int32_t v = lo; v < hi; ++v)
       for (std::uint32_t h = g_.first[v]; h < g_.first[v + 1]; ++h) {
@@ -334,9 +332,7 @@ class Lmt {
         lengths.push_back({-(dx * dx + dy * dy), h});
       }
     std::sort(lengths.begin(), lengths.end());
-    w.block.clear();
-    for (const auto& x : lengths) w.block.push_back(x.second);
-    return w.block;
+    return lengths;
   }
 
   // Processes h, then everything its processing stacks.
@@ -414,7 +410,7 @@ class Lmt {
         if (sh.cancel.load(std::memory_order_relaxed)) return {};
         const std::int32_t end = std::min(hi, v + kBlock);
         // The edges it does not own (cut edges) are passed up.
-        for (std::uint32_t h : longest_first(v, end, lo, hi, w, &up)) run(h, w);
+        for (const auto& [length, h] : longest_first(v, end, lo, hi, w, &up)) run(h, w);
         std::size_t d = sh.done.fetch_add(g_.first[end] - g_.first[v],
                                           std::memory_order_relaxed);
         if (main) sh.tick(static_cast<double>(d) / sh.total);

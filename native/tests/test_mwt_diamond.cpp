@@ -537,6 +537,7 @@ TEST(MwtDiamond, ThreadsGiveTheSameResult) {
       EXPECT_EQ(st.full_cover, s1.full_cover);
       EXPECT_EQ(st.verified, s1.verified);
       EXPECT_EQ(st.verified_tree, s1.verified_tree);
+      EXPECT_EQ(st.verified_queue, s1.verified_queue);
     }
   }
   // Sorted by (s, t), no duplicates, also for the clustered input.

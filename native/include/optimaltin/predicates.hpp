@@ -94,4 +94,12 @@ inline bool strictly_between(const Point& a, const Point& b, const Point& c) {
   return (a.y < c.y && c.y < b.y) || (b.y < c.y && c.y < a.y);
 }
 
+// Not a predicate: a rounded key. Moret & Shapiro's pseudo-angle sign(y) (1 - x / (|x| + |y|)),
+// sign(0) = 1: strictly monotone in the polar angle over (-pi, pi], values in (-2, 2];
+// |d pa / d angle| lies in [1/2, 1].
+inline double pseudo_angle(double x, double y) {
+  double a = 1.0 - x / (std::fabs(x) + std::fabs(y));
+  return y < 0 ? -a : a;
+}
+
 }  // namespace optimaltin
