@@ -163,30 +163,51 @@ class Sweeper {
   }
 
  private:
-  // A point of the current sweep with its pencil parameter as an interval [lo, hi] that holds
-  // the exact value (lo = -inf, hi = inf when the floating-point bound cannot be trusted).
+  // A point of the current edge a -> b with its side, orient(a, b, p), and its pencil key as an
+  // interval [lo, hi] that holds the exact value (lo = -inf, hi = inf when the floating-point
+  // bound cannot be trusted, or p is on the line).
   struct Keyed {
     double lo, hi;
     std::int32_t v;
+    std::int8_t side;
   };
-  // The pencil parameter of a right point p of a -> b, t = (p-a).(p-b) / (2 |det(a, b, p)|)
-  // (the centre of C(a, b, p) is the midpoint plus t times the right normal), in floating point
-  // with a rigorous bound on its error (the last 4 eps |t| cover the rounding of t +- err).
-  Keyed keyed(std::int32_t a, std::int32_t b, std::int32_t p) const {
+  // The key of p: t = (p-a).(p-b) / (2 |det(a, b, p)|), the same for a -> b and b -> a (the
+  // centre of C(a, b, p) is the midpoint plus t times the normal towards p), in floating point
+  // with a rigorous bound on its error (the last 4 eps |t| cover the rounding of t +- err). The
+  // side comes from the same determinant, with orient_filtered's filter and exact fallback.
+  // Records the side in `seen`.
+  Keyed probe(std::int32_t p) {
     constexpr double eps = 1.1102230246251565e-16;
-    const Point &pa = p_[a], &pb = p_[b], &pp = p_[p];
+    constexpr double inf = std::numeric_limits<double>::infinity();
+    const Point &pa = p_[edge_a_], &pb = p_[edge_b_], &pp = p_[p];
     double ux = pp.x - pa.x, uy = pp.y - pa.y, vx = pp.x - pb.x, vy = pp.y - pb.y;
     double dx = pb.x - pa.x, dy = pb.y - pa.y;
-    double n = ux * vx + uy * vy, n_perm = std::fabs(ux * vx) + std::fabs(uy * vy);
     double l = dx * uy, r = dy * ux;
-    double d = 2.0 * (r - l), d_perm = 2.0 * (std::fabs(l) + std::fabs(r));
+    double det = l - r, perm = std::fabs(l) + std::fabs(r);
+    int side;
+    if (perm > 1e-250 && perm < 1e250 && std::fabs(det) > 3.3306690738754716e-16 * perm)
+      side = det > 0 ? 1 : -1;
+    else
+      side = orient(pa, pb, pp);
+    Seen& s = seen(p);
+    s.side = static_cast<std::int8_t>(side), s.flags |= kSideKnown;
+    double n = ux * vx + uy * vy, n_perm = std::fabs(ux * vx) + std::fabs(uy * vy);
+    double d = 2.0 * std::fabs(det), d_perm = 2.0 * perm;
     double n_err = 6 * eps * n_perm, d_err = 6 * eps * d_perm;
+    bool trusted = side != 0 && d_perm > 1e-250 && d_perm < 1e250 && n_perm < 1e250 &&
+                   d_err < 0.25 * d;
+    if (!trusted) return {-inf, inf, p, static_cast<std::int8_t>(side)};
     double t = n / d;
-    bool trusted = d_perm > 1e-250 && d_perm < 1e250 && n_perm < 1e250 && d_err < 0.25 * d;
-    if (!trusted) return {-std::numeric_limits<double>::infinity(),
-                          std::numeric_limits<double>::infinity(), p};
     double err = (n_err + std::fabs(t) * d_err) * 1.34 / d + 6 * eps * std::fabs(t);
-    return {t - err, t + err, p};
+    return {t - err, t + err, p, static_cast<std::int8_t>(side)};
+  }
+  // Is p strictly inside the circle through a, b and r, for p and r on opposite sides of ab?
+  // In pencil terms: t_p < -t_r. The intervals decide when they can; otherwise the in-circle
+  // predicate, (b, a, r) counter-clockwise for r right of a -> b.
+  bool inside_across(std::int32_t a, std::int32_t b, const Keyed& p, const Keyed& r) const {
+    if (p.hi < -r.hi) return true;
+    if (p.lo >= -r.lo) return false;
+    return incircle_filtered(p_[b], p_[a], p_[r.v], p_[p.v]) > 0;
   }
   // Exact pencil order for the right side of a -> b: is t_p < t_q (p strictly inside C(a, b, q))?
   // The intervals decide when they are apart; otherwise the in-circle predicate.
@@ -234,32 +255,39 @@ class Sweeper {
     disk_.clear();
     for (auto* list : {&disk_right_, &disk_left_, &frontier_right_, &frontier_left_}) list->clear();
     const Point *c0 = &p_[a], *c1 = &p_[b], *c2 = &p_[w];
-    if (orient_filtered(*c0, *c1, *c2) < 0) std::swap(c1, c2);
+    const Keyed kw = probe(w);  // w is off the line ab: abw is a triangle
+    if (kw.side < 0) std::swap(c1, c2);
+    // A point p on w's side is in the closed disk iff t_p <= t_w, one across iff t_p <= -t_w
+    // (the pencil of a -> b, see the file comment); the in-circle test when the keys overlap.
+    auto in_disk = [&](const Keyed& p) {
+      double lo = p.side == kw.side ? kw.lo : -kw.hi, hi = p.side == kw.side ? kw.hi : -kw.lo;
+      if (p.hi < lo) return true;
+      if (p.lo > hi) return false;
+      return incircle_filtered(*c0, *c1, *c2, p_[p.v]) >= 0;
+    };
     for (std::int32_t v : {a, b, w}) seen(v).flags |= kInside, disk_.push_back(v);
     for (std::size_t i = 0; i < disk_.size(); ++i)
       for (const std::int32_t* q = adj_.begin(disk_[i]); q != adj_.end(disk_[i]); ++q) {
-        Seen& s = seen(*q);
-        if (s.flags & (kInside | kFrontier)) continue;
-        bool inside = incircle_filtered(*c0, *c1, *c2, p_[*q]) >= 0;
-        s.flags |= inside ? kInside : kFrontier;
+        if (seen(*q).flags & (kInside | kFrontier)) continue;
+        Keyed kq = probe(*q);
+        bool inside = in_disk(kq);  // on the line ab: keys unbounded, so the in-circle test
+        seen(*q).flags |= inside ? kInside : kFrontier;
         if (inside) disk_.push_back(*q);
-        int side = side_of(*q);
-        if (side == 0) continue;  // on the line ab: on neither side
-        (inside ? (side < 0 ? disk_right_ : disk_left_)
-                : (side < 0 ? frontier_right_ : frontier_left_)).push_back(*q);
+        if (kq.side == 0) continue;  // on the line ab: on neither side
+        (inside ? (kq.side < 0 ? disk_right_ : disk_left_)
+                : (kq.side < 0 ? frontier_right_ : frontier_left_)).push_back(kq);
       }
-    if (int side = side_of(w)) (side < 0 ? disk_right_ : disk_left_).push_back(w);
+    (kw.side < 0 ? disk_right_ : disk_left_).push_back(kw);
   }
 
   // The right side of a -> b in pencil order, up to the first group with more than k points
   // before it. before[i] = number of listed points strictly earlier than list[i]. disk and
   // frontier: the right points of closed_disk's two lists.
-  void sweep(std::int32_t a, std::int32_t b, const std::vector<std::int32_t>& disk,
-             const std::vector<std::int32_t>& frontier, std::vector<Keyed>& list,
+  void sweep(std::int32_t a, std::int32_t b, const std::vector<Keyed>& disk,
+             const std::vector<Keyed>& frontier, std::vector<Keyed>& list,
              std::vector<std::int32_t>& before) {
-    list.clear();
+    list.assign(disk.begin(), disk.end());
     before.clear();
-    for (std::int32_t v : disk) list.push_back(keyed(a, b, v));
     auto in_order = [&](const Keyed& p, const Keyed& q) { return earlier(a, b, p, q); };
     std::sort(list.begin(), list.end(), in_order);
     for (std::size_t i = 0; i < list.size(); ++i)
@@ -268,7 +296,7 @@ class Sweeper {
     // Best-first over the points queued so far; few are queued and fewer taken (k + 1 groups),
     // so the earliest is found by a scan rather than kept in a heap.
     queue_.clear();
-    for (std::int32_t v : frontier) seen(v).flags |= kQueued, queue_.push_back(keyed(a, b, v));
+    for (const Keyed& v : frontier) seen(v.v).flags |= kQueued, queue_.push_back(v);
     while (!queue_.empty()) {
       std::size_t best = 0;
       for (std::size_t i = 1; i < queue_.size(); ++i)
@@ -284,9 +312,12 @@ class Sweeper {
       before.push_back(count);
       seen(top.v).flags |= kInside;
       for (const std::int32_t* q = adj_.begin(top.v); q != adj_.end(top.v); ++q) {
-        if (seen(*q).flags & (kInside | kQueued) || !right_of(a, *q)) continue;
+        const Seen& s = seen(*q);
+        if (s.flags & (kInside | kQueued) || (s.flags & kSideKnown && !right_of(a, *q))) continue;
+        Keyed kq = probe(*q);
+        if (!right_of(a, *q)) continue;
         seen(*q).flags |= kQueued;
-        queue_.push_back(keyed(a, b, *q));
+        queue_.push_back(kq);
       }
     }
   }
@@ -321,9 +352,7 @@ class Sweeper {
     std::size_t inside = other.size();  // prefix of `other` strictly inside C(a, b, r)
     for (std::size_t i = 0; i < list.size(); ++i) {
       std::int32_t r = list[i].v;
-      while (inside > 0 &&
-             incircle_filtered(p_[b], p_[a], p_[r], p_[other[inside - 1].v]) <= 0)
-        --inside;
+      while (inside > 0 && !inside_across(a, b, other[inside - 1], list[i])) --inside;
       int order = before[i] + static_cast<int>(inside);
       if (order > k_ || !(seen(r).flags & kEmpty)) continue;
       if (!boundary_.empty() && (boundary_[0].crosses(a, r) || boundary_[0].crosses(r, b))) continue;
@@ -351,9 +380,8 @@ class Sweeper {
   std::vector<Seen> seen_;
   std::uint32_t stamp_ = 0;
   std::int32_t edge_a_ = -1, edge_b_ = -1;  // the edge being swept
-  std::vector<std::int32_t> disk_, disk_right_, disk_left_, frontier_right_, frontier_left_, order_,
-      right_before_, left_before_;
-  std::vector<Keyed> queue_, right_, left_;
+  std::vector<std::int32_t> disk_, order_, right_before_, left_before_;
+  std::vector<Keyed> disk_right_, disk_left_, frontier_right_, frontier_left_, queue_, right_, left_;
   std::vector<SegmentIndex> boundary_;  // the polygon's boundary (empty for a point set)
 };
 
@@ -363,7 +391,7 @@ class Enumerator {
  public:
   Enumerator(const Point* points, std::size_t n, const Triangulation& dt, int k, int threads,
              const std::vector<std::int32_t>* boundary = nullptr)
-      : p_(points), adj_(delaunay_adjacency(dt, n)), map_(n, static_cast<std::size_t>(k + 2)) {
+      : p_(points), adj_(delaunay_adjacency(dt, n)), map_(n, static_cast<std::size_t>(3 * k + 2)) {
     out_.k = k;
     for (int t = 0; t < std::max(1, threads); ++t)
       sweepers_.emplace_back(points, adj_, map_, n, k, boundary);
