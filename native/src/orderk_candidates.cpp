@@ -173,7 +173,9 @@ class Sweeper {
   };
   // The key of p: t = (p-a).(p-b) / (2 |det(a, b, p)|), the same for a -> b and b -> a (the
   // centre of C(a, b, p) is the midpoint plus t times the normal towards p), in floating point
-  // with a rigorous bound on its error (the last 4 eps |t| cover the rounding of t +- err). The
+  // with a rigorous bound on its error: |n/d - exact| <= 1.334 (n_err + |n/d| d_err) / d when
+  // d_err < d / 4; 1.34 also covers the roundings of 1/d and of the bound itself; 2 eps |t|
+  // cover t = n * (1/d) against n/d, 4 eps |t| more the rounding of t +- err. The
   // side comes from the same determinant, with orient_filtered's filter and exact fallback.
   // Records the side in `seen`.
   Keyed probe(std::int32_t p) {
@@ -197,8 +199,8 @@ class Sweeper {
     bool trusted = side != 0 && d_perm > 1e-250 && d_perm < 1e250 && n_perm < 1e250 &&
                    d_err < 0.25 * d;
     if (!trusted) return {-inf, inf, p, static_cast<std::int8_t>(side)};
-    double t = n / d;
-    double err = (n_err + std::fabs(t) * d_err) * 1.34 / d + 6 * eps * std::fabs(t);
+    double inv = 1.0 / d, t = n * inv;  // one division; t carries two roundings
+    double err = (n_err + std::fabs(t) * d_err) * 1.34 * inv + 8 * eps * std::fabs(t);
     return {t - err, t + err, p, static_cast<std::int8_t>(side)};
   }
   // Is p strictly inside the circle through a, b and r, for p and r on opposite sides of ab?
