@@ -298,6 +298,12 @@ class _Fallback:
         owner = np.repeat(np.arange(len(faces)), [len(k_) for k_ in keys])
         order = np.argsort(all_keys, kind="stable")
         all_keys, owner = all_keys[order], owner[order]
+        # Only a triangle with its three vertices in the faces can be one of theirs: the rest
+        # (nearly all of the TIN) is not looked up.
+        in_faces = np.zeros(len(xy), dtype=bool)
+        for f in faces:
+            in_faces[f["triangles"].reshape(-1)] = True
+        heuristic = heuristic[in_faces[heuristic].all(axis=1)]
         wanted = _triangle_keys(heuristic, len(xy))
         at = np.minimum(np.searchsorted(all_keys, wanted), max(len(all_keys) - 1, 0))
         found = (all_keys[at] == wanted) if len(all_keys) else np.zeros(len(wanted), dtype=bool)
