@@ -81,6 +81,7 @@ struct EdgeResult {
   std::vector<FoundSide> edges;                     // two per triangle found
   std::vector<std::int32_t> dead;                   // swept edges with a side without triangle
   std::vector<FoundSide> added;                     // new edges to add, each once (see Enumerator)
+  std::vector<std::size_t> slots;                   // their slots in the edge map (merge)
   void clear() { triangles.clear(), orders.clear(), edges.clear(), dead.clear(), added.clear(); }
 };
 
@@ -418,12 +419,29 @@ class Enumerator {
     std::vector<std::int32_t> seeds(start.back());
     for (std::size_t e = 0; e < tri.size(); ++e)
       if (seeding(e)) seeds[start[low_end(e)]++] = static_cast<std::int32_t>(e);
-    for (std::int32_t h : seeds) {
-      std::int32_t id = add_edge(tri[h], tri[next_halfedge(h)], tri[prev_halfedge(h)]);
-      out_.edge_halfedge[id] = h;
-      out_.halfedge_edge[h] = id;
-      if (he[h] >= 0) out_.halfedge_edge[he[h]] = id;
-    }
+    // Edge i is seeds[i]'s: the keys are distinct, so each claim's position is its id.
+    const std::size_t m = seeds.size();
+    map_.reserve(m);
+    out_.edges.resize(2 * m);
+    out_.edge_halfedge.resize(m);
+    seed_.resize(m);
+    dead_.assign(m, 0);
+    exterior_.assign(m, kNoExterior);
+    auto threads = static_cast<unsigned>(sweepers_.size());
+    run_on_threads(threads, [&](unsigned part, const std::atomic<bool>&) {
+      for (std::size_t i = part * m / threads; i < (part + 1) * m / threads; ++i) {
+        std::int32_t h = seeds[i], a = tri[h], b = tri[next_halfedge(h)];
+        auto id = static_cast<std::int32_t>(i);
+        map_.claim(a, b, id);
+        out_.edges[2 * i] = std::min(a, b);
+        out_.edges[2 * i + 1] = std::max(a, b);
+        out_.edge_halfedge[i] = h;
+        seed_[i] = tri[prev_halfedge(h)];
+        out_.halfedge_edge[h] = id;
+        if (he[h] >= 0) out_.halfedge_edge[he[h]] = id;
+      }
+    });
+    map_.add_size(m);
     return close(progress);
   }
 
@@ -507,17 +525,82 @@ class Enumerator {
           }
         }
       });
-      for (std::size_t block = 0; block < blocks; ++block) {
-        const EdgeResult& r = results[block];
-        out_.triangles.insert(out_.triangles.end(), r.triangles.begin(), r.triangles.end());
-        out_.orders.insert(out_.orders.end(), r.orders.begin(), r.orders.end());
-        for (const FoundSide& e : r.added) add_edge(e.a, e.b, e.apex);
-      }
+      merge(results, blocks);
       begin = end;
       progress.report(static_cast<double>(begin) / static_cast<double>(seed_.size()));
     }
     finish(out_);
     return std::move(out_);
+  }
+
+  // Appends the blocks' triangles and new edges in block order, on the threads: each new edge's
+  // id is the one adding every block's `added` list in order would give (its first occurrence
+  // wins; a block lists each edge once, and none of them is in the map yet: they were looked up
+  // when found, and the map does not change while a round is swept).
+  void merge(std::vector<EdgeResult>& results, std::size_t blocks) {
+    constexpr std::size_t kRepeat = ~std::size_t{0};  // an edge's later occurrence
+    auto threads = static_cast<unsigned>(sweepers_.size());
+    std::vector<std::size_t> position(blocks + 1, 0), triangles(blocks + 1, 0);
+    for (std::size_t block = 0; block < blocks; ++block) {
+      position[block + 1] = position[block] + results[block].added.size();
+      triangles[block + 1] = triangles[block] + results[block].orders.size();
+    }
+    map_.reserve(map_.size() + position[blocks]);
+    std::atomic<std::size_t> next{0};
+    run_on_threads(threads, [&](unsigned, const std::atomic<bool>& stop) {
+      for (std::size_t block; !stop && (block = next++) < blocks;) {
+        EdgeResult& r = results[block];
+        r.slots.resize(r.added.size());
+        for (std::size_t j = 0; j < r.added.size(); ++j)
+          r.slots[j] = map_.claim(r.added[j].a, r.added[j].b,
+                                  static_cast<std::int32_t>(position[block] + j));
+      }
+    });
+    std::vector<std::size_t> first_id(blocks + 1, seed_.size());
+    next = 0;
+    run_on_threads(threads, [&](unsigned, const std::atomic<bool>& stop) {
+      for (std::size_t block; !stop && (block = next++) < blocks;) {
+        EdgeResult& r = results[block];
+        std::size_t firsts = 0;
+        for (std::size_t j = 0; j < r.added.size(); ++j) {
+          if (map_.first_position(r.slots[j]) == static_cast<std::int32_t>(position[block] + j))
+            ++firsts;
+          else
+            r.slots[j] = kRepeat;  // the map is not read again: the next step writes ids there
+        }
+        first_id[block + 1] = firsts;
+      }
+    });
+    for (std::size_t block = 0; block < blocks; ++block) first_id[block + 1] += first_id[block];
+    std::size_t edges = first_id[blocks], old_triangles = out_.orders.size();
+    map_.add_size(edges - seed_.size());
+    out_.edges.resize(2 * edges);
+    out_.edge_halfedge.resize(edges, -1);
+    seed_.resize(edges);
+    dead_.resize(edges, 0);
+    exterior_.resize(edges, kNoExterior);
+    out_.triangles.resize(3 * (old_triangles + triangles[blocks]));
+    out_.orders.resize(old_triangles + triangles[blocks]);
+    next = 0;
+    run_on_threads(threads, [&](unsigned, const std::atomic<bool>& stop) {
+      for (std::size_t block; !stop && (block = next++) < blocks;) {
+        const EdgeResult& r = results[block];
+        std::copy(r.triangles.begin(), r.triangles.end(),
+                  out_.triangles.begin() + 3 * (old_triangles + triangles[block]));
+        std::copy(r.orders.begin(), r.orders.end(),
+                  out_.orders.begin() + old_triangles + triangles[block]);
+        std::size_t id = first_id[block];
+        for (std::size_t j = 0; j < r.added.size(); ++j) {
+          if (r.slots[j] == kRepeat) continue;
+          const FoundSide& e = r.added[j];
+          map_.set(r.slots[j], static_cast<std::int32_t>(id));
+          out_.edges[2 * id] = std::min(e.a, e.b);
+          out_.edges[2 * id + 1] = std::max(e.a, e.b);
+          seed_[id] = e.apex;
+          ++id;
+        }
+      }
+    });
   }
 
   std::int32_t add_edge(std::int32_t a, std::int32_t b, std::int32_t apex) {

@@ -146,10 +146,13 @@ TEST(OrderKCandidates, SameResultForAnyThreadCount) {
   optimaltin::Progress progress;
   auto dt = optimaltin::delaunay(p.data(), p.size(), progress);
   auto one = optimaltin::order_k_candidates(p.data(), p.size(), dt, 3, progress, 1);
-  auto two = optimaltin::order_k_candidates(p.data(), p.size(), dt, 3, progress, 2);
-  EXPECT_EQ(one.edges, two.edges);
-  EXPECT_EQ(one.triangles, two.triangles);
-  EXPECT_EQ(one.orders, two.orders);
+  for (int threads : {2, 3, 8}) {
+    auto many = optimaltin::order_k_candidates(p.data(), p.size(), dt, 3, progress, threads);
+    EXPECT_EQ(one.edges, many.edges) << threads;
+    EXPECT_EQ(one.triangles, many.triangles) << threads;
+    EXPECT_EQ(one.orders, many.orders) << threads;
+    EXPECT_EQ(one.triangle_edges, many.triangle_edges) << threads;
+  }
 }
 
 TEST(OrderKSubdivision, OrderZeroAndOneStructure) {

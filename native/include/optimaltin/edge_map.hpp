@@ -29,6 +29,40 @@ class EdgeMap {
     }
   }
 
+  // Adding new keys from several threads at once, in steps with nothing else in between:
+  // reserve(size() + m) for the m claims to come (one thread); claim() each key on any thread,
+  // with a position (a key may be claimed more than once); then first_position(slot) is the
+  // smallest position claimed for the slot's key; set() stores each new key's id, add_size()
+  // counts them (one thread). A claimed key must not be in the map before: its id would be
+  // lowered to the position.
+  void reserve(std::size_t total) {
+    std::size_t block = block_;
+    while (3 * total > 2 * capacity_for(block)) block *= 2;
+    if (block != block_) rehash(block);
+  }
+  // Thread-safe against other claims only. Returns the key's slot.
+  std::size_t claim(std::int32_t a, std::int32_t b, std::int32_t position) {
+    std::uint64_t key = pack(a, b);
+    for (Probe p(*this, key);; p.next()) {
+      std::uint64_t seen = __atomic_load_n(&keys_[p.slot], __ATOMIC_RELAXED);
+      if (seen == kEmpty &&
+          __atomic_compare_exchange_n(&keys_[p.slot], &seen, key, false, __ATOMIC_RELAXED,
+                                      __ATOMIC_RELAXED))
+        seen = key;
+      if (seen != key) continue;
+      std::int32_t* v = &values_[p.slot];
+      std::int32_t now = __atomic_load_n(v, __ATOMIC_RELAXED);
+      while (position < now && !__atomic_compare_exchange_n(v, &now, position, true,
+                                                            __ATOMIC_RELAXED, __ATOMIC_RELAXED)) {
+      }
+      return p.slot;
+    }
+  }
+  std::int32_t first_position(std::size_t slot) const { return values_[slot]; }
+  void set(std::size_t slot, std::int32_t id) { values_[slot] = id; }
+  void add_size(std::size_t count) { size_ += count; }
+  std::size_t size() const { return size_; }
+
   // Slots a lookup of {a, b} examines (a diagnostic: the probe sequences must stay short).
   std::size_t probes(std::int32_t a, std::int32_t b) const {
     std::uint64_t key = pack(a, b);
@@ -54,6 +88,8 @@ class EdgeMap {
 
  private:
   static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};
+  // The value of an empty slot (so that a claim's smallest position starts from it).
+  static constexpr std::int32_t kUnset = 0x7fffffff;
   static std::uint64_t pack(std::int32_t a, std::int32_t b) {
     if (a > b) std::swap(a, b);
     return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) |
@@ -77,12 +113,16 @@ class EdgeMap {
     std::uint64_t hash;
     std::size_t base, within, step, i = 0, slot = 0;
   };
-  void rehash(std::size_t block) {
+  std::size_t capacity_for(std::size_t block) const {
     std::size_t capacity = 16;
     while (capacity < vertices_ * block) capacity <<= 1;
+    return capacity;
+  }
+  void rehash(std::size_t block) {
+    std::size_t capacity = capacity_for(block);
     block_ = block;
     std::vector<std::uint64_t> old_keys(capacity, kEmpty);
-    std::vector<std::int32_t> old_values(capacity);
+    std::vector<std::int32_t> old_values(capacity, kUnset);
     old_keys.swap(keys_);
     old_values.swap(values_);
     mask_ = capacity - 1;
