@@ -396,6 +396,16 @@ class Enumerator {
              const std::vector<std::int32_t>* boundary = nullptr)
       : p_(points), adj_(delaunay_adjacency(dt, n)), map_(n, static_cast<std::size_t>(3 * k + 2)) {
     out_.k = k;
+    // Room for what uniform points give (at K = 3 about 9 edges and 6.6 triangles per point), so
+    // that the serial resizes of the merge do not copy: the pages are touched only when filled.
+    std::size_t edges = (3 * static_cast<std::size_t>(k) + 3) * n, triangles = 2 * (k + 1) * n;
+    out_.edges.reserve(2 * edges);
+    out_.triangles.reserve(3 * triangles);
+    out_.edge_halfedge.reserve(edges);
+    out_.orders.reserve(triangles);
+    seed_.reserve(edges);
+    dead_.reserve(edges);
+    exterior_.reserve(edges);
     for (int t = 0; t < std::max(1, threads); ++t)
       sweepers_.emplace_back(points, adj_, map_, n, k, boundary);
     seen_new_.resize(sweepers_.size());
