@@ -258,6 +258,14 @@ def test_delaunay_valid_large_grids(xy):
     full_check(xy, triangulate(xy))
 
 
+@settings(max_examples=S.examples(60), **SETTINGS)
+@given(st.one_of(S.point_sets, S.astronomic))
+def test_convex_hull_mask_matches_the_oracle(xy):
+    """The exact hull without a triangulation (used for TINs without half-edges): collinear
+    boundary points included, on grids, circles, collinear-heavy and tiny sets."""
+    assert np.array_equal(_native.convex_hull_mask(np.ascontiguousarray(xy)), oracle.hull_mask(xy))
+
+
 def test_native_module_directly():
     xy = np.array([[0, 0], [1, 0], [0, 1], [1, 1], [0.5, 0.5], [2, 0]], float)
     tris, he = _native.delaunay(xy, None, None)

@@ -9,27 +9,58 @@
 
 namespace optimaltin {
 
-std::vector<std::uint8_t> convex_hull_mask(const Point* points, std::size_t n) {
-  std::vector<std::uint8_t> mask(n, 0);
-  std::vector<std::int32_t> idx(n);
-  std::iota(idx.begin(), idx.end(), 0);
-  std::sort(idx.begin(), idx.end(),
-            [&](std::int32_t a, std::int32_t b) { return lex_less(points[a], points[b]); });
-  std::vector<std::int32_t> chain;
-  chain.reserve(n);
-  // Lower chain left to right, then upper chain right to left; pop only on a strict right turn
-  // so that collinear boundary points stay on the chain.
-  for (int pass = 0; pass < 2; ++pass) {
-    chain.clear();
-    for (std::size_t k = 0; k < n; ++k) {
-      std::int32_t i = pass == 0 ? idx[k] : idx[n - 1 - k];
-      while (chain.size() >= 2 &&
-             orient(points[chain[chain.size() - 2]], points[chain.back()], points[i]) < 0)
-        chain.pop_back();
-      chain.push_back(i);
+std::vector<std::int32_t> hull_boundary(const Point* points, std::size_t n) {
+  // Akl-Toussaint with eight extreme points (of x, y, x + y and x - y: a square's corners too),
+  // in counter-clockwise order of their directions. A point strictly left of every side of
+  // this closed sequence of input points is strictly inside the hull (seen from a point outside
+  // or on the hull's boundary, the sides could not all turn counter-clockwise), so it is not on
+  // the boundary. Exact tests; the extremes only need to be good, not exact.
+  if (n == 0) return {};
+  constexpr int kDirections = 8;
+  const double dx[kDirections] = {-1, -1, 0, 1, 1, 1, 0, -1};
+  const double dy[kDirections] = {0, -1, -1, -1, 0, 1, 1, 1};
+  std::int32_t extreme[kDirections] = {0, 0, 0, 0, 0, 0, 0, 0};
+  double best[kDirections];
+  for (int d = 0; d < kDirections; ++d) best[d] = dx[d] * points[0].x + dy[d] * points[0].y;
+  for (std::size_t i = 1; i < n; ++i)
+    for (int d = 0; d < kDirections; ++d) {
+      double v = dx[d] * points[i].x + dy[d] * points[i].y;
+      if (v > best[d]) best[d] = v, extreme[d] = static_cast<std::int32_t>(i);
     }
-    for (std::int32_t i : chain) mask[i] = 1;
+  std::vector<std::int32_t> ring;
+  for (std::int32_t v : extreme)
+    if (ring.empty() || ring.back() != v) ring.push_back(v);
+  while (ring.size() > 1 && ring.back() == ring.front()) ring.pop_back();
+  std::vector<std::int32_t> order;
+  for (std::size_t i = 0; i < n; ++i) {
+    bool inside = ring.size() >= 3;
+    for (std::size_t k = 0; k < ring.size() && inside; ++k)
+      inside = orient_filtered(points[ring[k]], points[ring[(k + 1) % ring.size()]], points[i]) > 0;
+    if (!inside) order.push_back(static_cast<std::int32_t>(i));
   }
+  std::sort(order.begin(), order.end(),
+            [&](std::int32_t a, std::int32_t b) { return lex_less(points[a], points[b]); });
+  // Andrew's monotone chain keeping collinear boundary points (pop only on a right turn).
+  std::vector<std::int32_t> hull;
+  auto chain = [&](auto begin, auto end) {
+    std::size_t base = hull.size();
+    for (auto it = begin; it != end; ++it) {
+      while (hull.size() >= base + 2 &&
+             orient(points[hull[hull.size() - 2]], points[hull.back()], points[*it]) < 0)
+        hull.pop_back();
+      hull.push_back(*it);
+    }
+    hull.pop_back();  // the last point starts the other chain
+  };
+  chain(order.begin(), order.end());
+  chain(order.rbegin(), order.rend());
+  return hull;
+}
+
+std::vector<std::uint8_t> convex_hull_mask(const Point* points, std::size_t n) {
+  std::vector<std::uint8_t> mask(n, n < 3 ? 1 : 0);  // one or two points: all on the hull
+  if (n >= 3)
+    for (std::int32_t v : hull_boundary(points, n)) mask[v] = 1;
   return mask;
 }
 

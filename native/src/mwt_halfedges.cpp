@@ -37,47 +37,6 @@ bool angle_less(const Point& o, const Point& b, const Point& c) {
   return orient_filtered(o, b, c) > 0;
 }
 
-std::vector<std::int32_t> hull_boundary(const Point* points, std::size_t n) {
-  // Akl-Toussaint: a point strictly inside the quadrilateral of the leftmost, lowest, rightmost
-  // and highest points is inside the hull, not on its boundary (exact tests; a degenerate side
-  // keeps everything).
-  if (n == 0) return {};
-  std::int32_t left = 0, low = 0, right = 0, high = 0;
-  for (std::size_t i = 1; i < n; ++i) {
-    const Point& q = points[i];
-    const auto k = static_cast<std::int32_t>(i);
-    if (q.x < points[left].x) left = k;
-    if (q.y < points[low].y) low = k;
-    if (q.x > points[right].x) right = k;
-    if (q.y > points[high].y) high = k;
-  }
-  const std::int32_t quad[4] = {left, low, right, high};
-  std::vector<std::int32_t> order;
-  for (std::size_t i = 0; i < n; ++i) {
-    bool inside = true;
-    for (int k = 0; k < 4 && inside; ++k)
-      inside = orient_filtered(points[quad[k]], points[quad[(k + 1) % 4]], points[i]) > 0;
-    if (!inside) order.push_back(static_cast<std::int32_t>(i));
-  }
-  std::sort(order.begin(), order.end(),
-            [&](std::int32_t a, std::int32_t b) { return lex_less(points[a], points[b]); });
-  // Andrew's monotone chain keeping collinear boundary points (pop only on a right turn).
-  std::vector<std::int32_t> hull;
-  auto chain = [&](auto begin, auto end) {
-    std::size_t base = hull.size();
-    for (auto it = begin; it != end; ++it) {
-      while (hull.size() >= base + 2 &&
-             orient(points[hull[hull.size() - 2]], points[hull.back()], points[*it]) < 0)
-        hull.pop_back();
-      hull.push_back(*it);
-    }
-    hull.pop_back();  // the last point starts the other chain
-  };
-  chain(order.begin(), order.end());
-  chain(order.rbegin(), order.rend());
-  return hull;
-}
-
 MwtGraph build_halfedges(const Point* points, std::size_t n, const std::vector<MwtEdge>& edges,
                          Progress* progress, unsigned threads) {
   MwtGraph g;

@@ -10,8 +10,14 @@
 
 namespace optimaltin {
 
-// Points on the boundary of the convex hull, including points inside hull edges (1) or not (0).
-// Andrew's monotone chain keeping collinear points; O(n log n).
+// Vertices of the convex hull boundary in counter-clockwise order, with the points that lie on
+// its sides (collinear boundary points) included: consecutive entries are the hull edges.
+// Andrew's monotone chain keeping collinear points, after an Akl-Toussaint filter with eight
+// extreme points; O(n log n).
+std::vector<std::int32_t> hull_boundary(const Point* points, std::size_t n);
+
+// Points on the boundary of the convex hull, including points inside hull edges (1) or not (0):
+// hull_boundary's points.
 std::vector<std::uint8_t> convex_hull_mask(const Point* points, std::size_t n);
 
 // True when every interior edge is locally Delaunay (the apex across it is not strictly inside

@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <vector>
 
+#include "optimaltin/measures.hpp"  // hull_boundary
 #include "optimaltin/mwt_graph.hpp"
 #include "optimaltin/predicates.hpp"
 #include "optimaltin/progress.hpp"
@@ -18,10 +19,6 @@ namespace optimaltin {
 // many threads (only the calling one ticks `progress`); the graph does not depend on it.
 MwtGraph build_halfedges(const Point* points, std::size_t n, const std::vector<MwtEdge>& edges,
                          Progress* progress = nullptr, unsigned threads = 1);
-
-// Vertices of the convex hull boundary in counter-clockwise order, with the points that lie on
-// its sides (collinear boundary points) included: consecutive entries are the hull edges.
-std::vector<std::int32_t> hull_boundary(const Point* points, std::size_t n);
 
 // True when direction b - o comes strictly before c - o counter-clockwise from the positive
 // x axis (exact).
