@@ -271,10 +271,11 @@ class Sweeper {
     for (std::int32_t v : {a, b, w}) seen(v).flags |= kInside, disk_.push_back(v);
     for (std::size_t i = 0; i < disk_.size(); ++i)
       for (const std::int32_t* q = adj_.begin(disk_[i]); q != adj_.end(disk_[i]); ++q) {
-        if (seen(*q).flags & (kInside | kFrontier)) continue;
-        Keyed kq = probe(*q);
+        Seen& s = seen(*q);
+        if (s.flags & (kInside | kFrontier)) continue;
+        Keyed kq = probe(*q);  // records the side in s
         bool inside = in_disk(kq);  // on the line ab: keys unbounded, so the in-circle test
-        seen(*q).flags |= inside ? kInside : kFrontier;
+        s.flags |= inside ? kInside : kFrontier;
         if (inside) disk_.push_back(*q);
         if (kq.side == 0) continue;  // on the line ab: on neither side
         (inside ? (kq.side < 0 ? disk_right_ : disk_left_)
@@ -315,11 +316,11 @@ class Sweeper {
       before.push_back(count);
       seen(top.v).flags |= kInside;
       for (const std::int32_t* q = adj_.begin(top.v); q != adj_.end(top.v); ++q) {
-        const Seen& s = seen(*q);
+        Seen& s = seen(*q);
         if (s.flags & (kInside | kQueued) || (s.flags & kSideKnown && !right_of(a, *q))) continue;
-        Keyed kq = probe(*q);
+        Keyed kq = probe(*q);  // records the side in s
         if (!right_of(a, *q)) continue;
-        seen(*q).flags |= kQueued;
+        s.flags |= kQueued;
         queue_.push_back(kq);
       }
     }
