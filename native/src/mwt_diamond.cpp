@@ -308,9 +308,15 @@ class SourceSearch {
       const std::size_t m = near_.size();
       if (m >= 2) {  // on the ray of an angular neighbour: share its tag (see DeadSet)
         for (NearSet::Pos k : {near_.prev(pos), near_.next(pos)}) {
-          const Point& q = pts_[near_.at(k).idx];
+          const Near& nk = near_.at(k);
+          // Same ray, same true pseudo-angle: the computed ones are within 10u (kTie).
+          if (usable && nk.usable) {
+            const double gap = std::fabs(nk.pa - e.pa);
+            if (std::min(gap, 4.0 - gap) > kTie) continue;
+          }
+          const Point& q = pts_[nk.idx];
           if (orient_filtered(ps, q, pt) == 0 && (q.x - ps.x) * vx + (q.y - ps.y) * vy > 0) {
-            near_.at(pos).ray = near_.at(k).ray;
+            near_.at(pos).ray = nk.ray;
             break;
           }
         }
@@ -380,9 +386,6 @@ class SourceSearch {
   // of 2 alpha' or more gives lo >= hi, also when l is not within pi of r. An end is tagged with
   // r (l) only when it is certainly r's (l's) direction, i.e. the gap is clearly below alpha'.
   void add_sector(const Near& r, const Near& l) {
-    const Point& ps = pts_[s_];
-    double rx = pts_[r.idx].x - ps.x, ry = pts_[r.idx].y - ps.y;
-    double lx = pts_[l.idx].x - ps.x, ly = pts_[l.idx].y - ps.y;
     const double ref = r.ref;  // pseudo_angle(ry, -rx)
     auto rel = [ref](double a) {
       double d = a - ref;
@@ -404,6 +407,9 @@ class SourceSearch {
     std::int32_t hi_tag = l_rel + kMargin < r_turned ? l.ray : -1;
     double factor2 = kActivation;
     if (lo_tag >= 0) {  // gap delta certainly below alpha': the tighter circle
+      const Point& ps = pts_[s_];
+      double rx = pts_[r.idx].x - ps.x, ry = pts_[r.idx].y - ps.y;
+      double lx = pts_[l.idx].x - ps.x, ly = pts_[l.idx].y - ps.y;
       double dot = rx * lx + ry * ly, cross = rx * ly - ry * lx;
       // f^2 = num^2 / (|sr|^2 |sl|^2), no square root: num^2 is off by <= 27.8u relatively,
       // the product of the two keys by <= 9.2u, the quotient adds u: < 40u in all, as before.

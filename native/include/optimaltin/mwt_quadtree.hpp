@@ -12,10 +12,10 @@
 // and points keyed by squared distance (to the box, resp. the point), so points come out in order
 // of non-decreasing computed distance. Rounding is monotone, so a box's computed distance never
 // exceeds that of a point inside it, nor that of a child box: keys popped never decrease. The
-// caller may prune a node before it enters the queue, and again when it leaves it (the caller's
-// pruning state may have grown meanwhile). A leaf's points are not queued one by one: when the
-// leaf is opened they are sorted by distance into a side buffer, and the queue holds one cursor
-// per opened leaf, keyed by the distance of the leaf's next point.
+// caller may prune a node when it leaves the queue (only then: the caller's pruning state grows
+// as the search goes on, and most queued nodes are never popped). A leaf's points are not queued
+// one by one: when the leaf is opened they are sorted by distance into a side buffer, and the
+// queue holds one cursor per opened leaf, keyed by the distance of the leaf's next point.
 #pragma once
 
 #include <algorithm>
@@ -88,9 +88,8 @@ class NearestNeighborSearch {
 
   // Next point in order of non-decreasing distance: index and computed squared distance. Before
   // each pop, before_pop(key) is told the key about to be popped (all later keys are >= key);
-  // prune(node, key) is asked before a child node enters the queue and again when it is popped
-  // (true: discard it; key is the node's computed squared box distance). Returns false when the
-  // queue is empty.
+  // prune(node, key) is asked when a node other than the root is popped (true: discard it; key
+  // is the node's computed squared box distance). Returns false when the queue is empty.
   template <class Prune, class BeforePop>
   bool next(std::int32_t& index, double& d2, Prune&& prune, BeforePop&& before_pop);
   bool next(std::int32_t& index, double& d2) {
@@ -225,7 +224,7 @@ bool NearestNeighborSearch::next(std::int32_t& index, double& d2, Prune&& prune,
       return true;
     }
     const MwtQuadtree::Node& b = nodes[it.ref];
-    if (it.ref != 0 && prune(b, it.key)) {  // the caller's pruning state may have grown
+    if (it.ref != 0 && prune(b, it.key)) {
       replace_top(nullptr);
       continue;
     }
@@ -253,7 +252,6 @@ bool NearestNeighborSearch::next(std::int32_t& index, double& d2, Prune&& prune,
       bool replaced = false;
       for (std::uint32_t c = b.child; c < b.child + b.num_children; ++c) {
         const double k = box_distance2(nodes[c], q_);
-        if (prune(nodes[c], k)) continue;
         const Item ch{k, c, 0};
         if (!replaced) {
           replace_top(&ch);
