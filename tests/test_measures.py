@@ -482,3 +482,9 @@ def test_edges_of_any_triangles_match_the_numpy_reference():
     got = measures.edges_from_triangles(fan)
     np.testing.assert_array_equal(got, _edges_by_numpy(fan))
     assert len(got) == 2 * 5000 + 1
+    # Disjoint triangles with large ids: every side is a new edge (the set grows past half full).
+    ids = np.arange(3 * 4000, dtype=np.int64) * 170_000  # up to 2.04e9
+    disjoint = ids.reshape(-1, 3)[rng.permutation(4000)].astype(np.int32)
+    got = measures.edges_from_triangles(disjoint)
+    assert len(got) == 3 * 4000
+    np.testing.assert_array_equal(got, _edges_by_numpy(disjoint))

@@ -260,6 +260,31 @@ def test_flip_heuristic_seeds():
         _native.flip_minima_heuristic(xy, rank, tri, he, 2, False, seeds=np.array([800]))
 
 
+def test_flip_heuristic_unchecked_delaunay_input():
+    # check_dt=False (orderk's own Delaunay TIN) gives the same result; it still refuses what
+    # would read out of bounds, and the default still refuses a TIN that is not Delaunay.
+    from optimal_tin.core import _native
+    from optimal_tin.core.order_k import vertex_rank
+    rng = np.random.default_rng(6)
+    xy, z = rng.random((600, 2)), rng.random(600)
+    rank = vertex_rank(z)
+    tri, he = _native.delaunay(xy)
+    checked = _native.flip_minima_heuristic(xy, rank, tri, he, 3, False)
+    unchecked = _native.flip_minima_heuristic(xy, rank, tri, he, 3, False, check_dt=False)
+    assert all(np.array_equal(a, b) for a, b in zip(checked, unchecked))
+    bad = tri.copy()
+    bad[0, 0] = 600
+    with pytest.raises(ValueError, match="out of range"):
+        _native.flip_minima_heuristic(xy, rank, bad, he, 3, False, check_dt=False)
+    bad_he = he.copy()
+    bad_he[np.flatnonzero(he >= 0)[0]] = 3 * len(tri)
+    with pytest.raises(ValueError, match="out of range"):
+        _native.flip_minima_heuristic(xy, rank, tri, bad_he, 3, False, check_dt=False)
+    flipped = tri[:, [0, 2, 1]].copy()
+    with pytest.raises(ValueError):
+        _native.flip_minima_heuristic(xy, rank, flipped, he, 3, False)
+
+
 def test_coupled_objective_too_large_keeps_the_delaunay_tin_and_says_so(monkeypatch):
     import optimal_tin.core.order_k as orderk_module
     monkeypatch.setattr(orderk_module, "MAX_INTEGER_PROGRAM_TRIANGLES", 10)

@@ -10,7 +10,7 @@ void bind_flip(py::module_& m) {
       "flip_minima_heuristic",
       [](PointArray xy, IndexArray rank, IndexArray triangles, IndexArray halfedges, int k,
          bool hull_minima, py::object progress, py::object is_canceled, bool two_flips,
-         py::object seeds) {
+         py::object seeds, bool check_dt) {
         const auto* points = as_points(xy, "xy");
         std::size_t n = static_cast<std::size_t>(xy.shape(0));
         for (std::size_t i = 0; i < n; ++i)
@@ -23,6 +23,7 @@ void bind_flip(py::module_& m) {
         if (halfedges.ndim() != 1 || halfedges.shape(0) != 3 * triangles.shape(0))
           throw py::value_error("halfedges must have shape (3m,)");
         // The core checks the rest (indices, twins, Delaunay, rank permutation): ValueError.
+        // check_dt=False: triangles/halfedges are this module's own Delaunay output, unchanged.
         optimaltin::Triangulation dt;
         dt.triangles.assign(triangles.data(), triangles.data() + triangles.size());
         dt.halfedges.assign(halfedges.data(), halfedges.data() + halfedges.size());
@@ -38,7 +39,8 @@ void bind_flip(py::module_& m) {
           py::gil_scoped_release release;
           out = optimaltin::flip_minima_heuristic(points, rank.data(), n, dt, k, hull_minima,
                                                   monitor, two_flips,
-                                                  seeds.is_none() ? nullptr : &seed_list);
+                                                  seeds.is_none() ? nullptr : &seed_list,
+                                                  check_dt);
         }
         auto m3 = static_cast<py::ssize_t>(out.size());
         return py::make_tuple(to_numpy(std::move(out.triangles), {m3, 3}),
@@ -47,8 +49,10 @@ void bind_flip(py::module_& m) {
       py::arg("xy"), py::arg("rank"), py::arg("triangles"), py::arg("halfedges"), py::arg("k"),
       py::arg("hull_minima"), py::arg("progress") = py::none(),
       py::arg("is_canceled") = py::none(), py::arg("two_flips") = true,
-      py::arg("seeds") = py::none(),
+      py::arg("seeds") = py::none(), py::arg("check_dt") = true,
       "Flip heuristic (de Kok et al.): fewer local minima, keeping an order-k triangulation.\n"
       "rank: int32 (n,) position of each point in (z, index) order; triangles/halfedges: the\n"
-      "Delaunay triangulation; seeds: int32 (s,) the minima to work on (all when None).\nReturns (triangles int32 (m, 3) ccw, halfedges int32 (3m,)).");
+      "Delaunay triangulation; seeds: int32 (s,) the minima to work on (all when None);\n"
+      "check_dt=False skips checking that triangles/halfedges are a Delaunay triangulation\n"
+      "(only for this module's own output, unchanged).\nReturns (triangles int32 (m, 3) ccw, halfedges int32 (3m,)).");
 }

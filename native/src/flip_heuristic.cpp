@@ -36,8 +36,10 @@ void require(bool ok, const char* what) {
 
 // The input must be what the walk-based order count relies on: a Delaunay triangulation of all
 // the points with consistent twins (an order computed on anything else would be wrong silently).
+// With check_dt false (the caller's own Delaunay output) only what memory safety needs is
+// checked: sizes and index ranges, not twins, orientations, Euler's count or the empty circles.
 void validate(const Point* points, const std::int32_t* rank, std::size_t n,
-              const Triangulation& dt, int k) {
+              const Triangulation& dt, int k, bool check_dt) {
   require(k >= 0, "k must be >= 0");
   require(n >= 3, "needs at least 3 points");
   const auto& t = dt.triangles;
@@ -62,16 +64,22 @@ void validate(const Point* points, const std::int32_t* rank, std::size_t n,
       ++hull;
       continue;
     }
-    require(static_cast<std::size_t>(f) < m3 && f / 3 != e / 3 && h[f] == e &&
-                t[f] == t[next_halfedge(e)] && t[next_halfedge(f)] == t[e],
-            "inconsistent halfedges");
+    require(static_cast<std::size_t>(f) < m3, "halfedge index out of range");
+    if (check_dt)
+      require(f / 3 != e / 3 && h[f] == e && t[f] == t[next_halfedge(e)] &&
+                  t[next_halfedge(f)] == t[e],
+              "inconsistent halfedges");
   }
-  for (std::size_t i = 0; i < m3; i += 3)
-    require(orient_filtered(points[t[i]], points[t[i + 1]], points[t[i + 2]]) > 0,
-            "triangles must be counter-clockwise and non-degenerate");
-  // Euler: a triangulation of n points with `hull` boundary edges has 2n - hull - 2 triangles.
-  require(m3 / 3 + hull + 2 == 2 * n, "not a triangulation of the plane point set");
-  require(locally_delaunay(points, t.data(), h.data(), m3 / 3), "dt must be a Delaunay triangulation");
+  if (check_dt) {
+    for (std::size_t i = 0; i < m3; i += 3)
+      require(orient_filtered(points[t[i]], points[t[i + 1]], points[t[i + 2]]) > 0,
+              "triangles must be counter-clockwise and non-degenerate");
+    // Euler: a triangulation of n points with `hull` boundary edges has 2n - hull - 2
+    // triangles.
+    require(m3 / 3 + hull + 2 == 2 * n, "not a triangulation of the plane point set");
+    require(locally_delaunay(points, t.data(), h.data(), m3 / 3),
+            "dt must be a Delaunay triangulation");
+  }
   std::fill(seen.begin(), seen.end(), 0);
   for (std::size_t i = 0; i < n; ++i) {
     require(rank[i] >= 0 && static_cast<std::size_t>(rank[i]) < n && !seen[rank[i]],
@@ -345,8 +353,8 @@ class FlipHeuristic {
 Triangulation flip_minima_heuristic(const Point* points, const std::int32_t* rank, std::size_t n,
                                     const Triangulation& dt, int k, bool hull_minima,
                                     Progress& progress, bool two_flips,
-                                    const std::vector<std::int32_t>* seeds) {
-  validate(points, rank, n, dt, k);
+                                    const std::vector<std::int32_t>* seeds, bool check_dt) {
+  validate(points, rank, n, dt, k, check_dt);
   if (seeds)
     for (std::int32_t v : *seeds)
       require(v >= 0 && static_cast<std::size_t>(v) < n, "seed out of range");

@@ -94,34 +94,49 @@ std::vector<std::int32_t> unique_edges(const std::int32_t* triangles, const std:
 }
 
 std::vector<std::int32_t> unique_edges_of_triangles(const std::int32_t* triangles, std::size_t m) {
-  std::size_t sides = 3 * m;
-  std::vector<std::int32_t> lo(sides), hi(sides);
-  std::int32_t top = 0;
-  for (std::size_t e = 0; e < sides; ++e) {
-    std::int32_t a = triangles[e], b = triangles[e % 3 == 2 ? e - 2 : e + 1];
-    lo[e] = std::min(a, b), hi[e] = std::max(a, b);
-    top = std::max(top, hi[e] + 1);
-  }
-  // Sides bucketed by their smaller vertex as (larger vertex, side) keys; in a sorted bucket
-  // the first side of each edge starts its run.
-  std::vector<std::int32_t> start(static_cast<std::size_t>(top) + 1, 0);
-  for (std::size_t e = 0; e < sides; ++e) ++start[lo[e] + 1];
-  for (std::int32_t v = 0; v < top; ++v) start[v + 1] += start[v];
-  std::vector<std::int32_t> fill(start.begin(), start.end() - 1);
-  std::vector<std::uint64_t> bucket(sides);
-  for (std::size_t e = 0; e < sides; ++e)
-    bucket[fill[lo[e]]++] = (static_cast<std::uint64_t>(hi[e]) << 32) | e;
-  std::vector<std::uint8_t> first(sides, 0);
-  for (std::int32_t v = 0; v < top; ++v) {
-    std::uint64_t* b = bucket.data();
-    std::sort(b + start[v], b + start[v + 1]);
-    for (std::int32_t i = start[v]; i < start[v + 1]; ++i)
-      first[b[i] & 0xffffffffu] = i == start[v] || (b[i - 1] >> 32) != (b[i] >> 32);
-  }
+  // One pass over the sides with an open-addressing set of (smaller, larger) keys: a side is
+  // emitted when its key is new. Vertex ids are in no spatial order, so nearly every probe is a
+  // cache miss; the slot of the side kAhead places on is prefetched to keep many in flight. A
+  // triangulation has about half as many edges as sides: the table starts at twice that and
+  // doubles whenever it gets half full.
+  constexpr std::uint64_t kEmpty = ~std::uint64_t{0};  // no key: ids are below 2^31
+  const std::size_t sides = 3 * m;
+  int bits = 4;
+  while ((std::size_t{1} << bits) < sides) ++bits;
+  std::vector<std::uint64_t> table(std::size_t{1} << bits, kEmpty);
+  auto slot = [&bits](std::uint64_t k) {
+    return static_cast<std::size_t>((k * 0x9E3779B97F4A7C15ull) >> (64 - bits));
+  };
+  auto insert = [&](std::uint64_t k) {  // false when k was there
+    const std::size_t mask = table.size() - 1;
+    std::size_t i = slot(k);
+    while (table[i] != kEmpty && table[i] != k) i = (i + 1) & mask;
+    if (table[i] == k) return false;
+    table[i] = k;
+    return true;
+  };
+  auto key = [triangles](std::size_t e) {
+    const auto a = static_cast<std::uint32_t>(triangles[e]);
+    const auto b = static_cast<std::uint32_t>(triangles[e % 3 == 2 ? e - 2 : e + 1]);
+    return a < b ? (std::uint64_t{a} << 32) | b : (std::uint64_t{b} << 32) | a;
+  };
+  constexpr std::size_t kAhead = 16;
   std::vector<std::int32_t> edges;
   edges.reserve(sides + 6);
-  for (std::size_t e = 0; e < sides; ++e)
-    if (first[e]) edges.push_back(lo[e]), edges.push_back(hi[e]);
+  for (std::size_t e = 0; e < sides; ++e) {
+    if (e + kAhead < sides) __builtin_prefetch(&table[slot(key(e + kAhead))], 1);
+    const std::uint64_t k = key(e);
+    if (!insert(k)) continue;
+    edges.push_back(static_cast<std::int32_t>(k >> 32));
+    edges.push_back(static_cast<std::int32_t>(k & 0xffffffffu));
+    if (edges.size() > table.size()) {  // half full (two ids per edge): twice the size
+      std::vector<std::uint64_t> old(std::size_t{2} << bits, kEmpty);
+      old.swap(table);
+      ++bits;
+      for (std::uint64_t x : old)
+        if (x != kEmpty) insert(x);
+    }
+  }
   return edges;
 }
 

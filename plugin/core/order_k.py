@@ -286,7 +286,7 @@ class _Fallback:
             seeds = np.unique(np.concatenate(tokens)) if tokens else np.zeros(0, np.int32)
             self.heuristic = _native.flip_minima_heuristic(
                 xy, rank, result["dt_triangles"], result["dt_halfedges"], k, bool(hull_minima),
-                seeds=seeds.astype(np.int32))
+                seeds=seeds.astype(np.int32), check_dt=False)  # orderk's own Delaunay TIN
         return self.heuristic
 
     def _share_out(self):

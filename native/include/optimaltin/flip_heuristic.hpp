@@ -42,9 +42,13 @@ namespace optimaltin {
 // counted local minima as `dt`. Deterministic. Canceled when `progress` asks for it.
 // seeds: the minima to work on first (all vertices when null); the minima that the moves
 // create are worked on too. Ids out of range: std::invalid_argument.
+// check_dt false skips the checks that dt is a Delaunay triangulation with consistent twins
+// (about half the time at 1e6 points when few minima are seeded): only for a dt that delaunay()
+// or orderk returned unchanged. Sizes and index ranges are checked either way.
 Triangulation flip_minima_heuristic(const Point* points, const std::int32_t* rank, std::size_t n,
                                     const Triangulation& dt, int k, bool hull_minima,
                                     Progress& progress, bool two_flips = true,
-                                    const std::vector<std::int32_t>* seeds = nullptr);
+                                    const std::vector<std::int32_t>* seeds = nullptr,
+                                    bool check_dt = true);
 
 }  // namespace optimaltin
