@@ -141,6 +141,61 @@ class DeadSet {
   std::vector<Interval> iv_;
 };
 
+// The open triangles of an edge st that are still unblocked during its verification, each as
+// three open half-planes f(p) = a (p.x - ox) + b (p.y - oy) > 0 whose intersection it is exactly
+// (the three signs of diamond_triangle_contains: sigma orient(s, t, p), the angle at s, the
+// angle at t). A box whose four corners are all certainly negative for one half-plane of every
+// open triangle holds no point inside one, nor on the segment st (there f = 0 for the first
+// half-plane and f > 0 for the other two), so the verification may skip it.
+// Rounding: d = t - s costs one rounding per component, a and b (c d_x + sigma d_y, ...) two
+// more; with ma, mb the sums of the magnitudes of their terms, |a - a*| <= 3.1u ma, and the
+// corner's value v = a (x - ox) + b (y - oy) is within 7u (ma |x - ox| + mb |y - oy|) of the
+// exact value: a corner counts as negative when v < -1e-14 times that sum, which must be a
+// normal number (>= 1e-290: no underflow among the terms) and finite.
+class OpenTriangles {
+ public:
+  OpenTriangles(const Point& s, const Point& t, bool left_open, bool right_open) {
+    const double dx = t.x - s.x, dy = t.y - s.y;
+    for (int sigma : {1, -1}) {
+      if (!(sigma > 0 ? left_open : right_open)) continue;
+      HalfPlane* h = planes_[count_++];
+      h[0] = {s.x, s.y, -sigma * dy, sigma * dx, std::fabs(dy), std::fabs(dx)};
+      h[1] = {s.x, s.y, kC * dx + sigma * dy, kC * dy - sigma * dx,
+              std::fabs(kC * dx) + std::fabs(dy), std::fabs(kC * dy) + std::fabs(dx)};
+      h[2] = {t.x, t.y, -kC * dx + sigma * dy, -kC * dy - sigma * dx,
+              std::fabs(kC * dx) + std::fabs(dy), std::fabs(kC * dy) + std::fabs(dx)};
+    }
+  }
+  // True when no point of the closed box lies in an open triangle or strictly between s and t.
+  bool box_outside(double xmin, double ymin, double xmax, double ymax) const {
+    for (int i = 0; i < count_; ++i) {
+      bool outside = false;
+      for (const HalfPlane& h : planes_[i])
+        if (negative(h, xmin, ymin) && negative(h, xmax, ymin) && negative(h, xmin, ymax) &&
+            negative(h, xmax, ymax)) {
+          outside = true;
+          break;
+        }
+      if (!outside) return false;
+    }
+    return true;
+  }
+  bool point_outside(const Point& p) const { return box_outside(p.x, p.y, p.x, p.y); }
+
+ private:
+  struct HalfPlane {
+    double ox, oy, a, b, ma, mb;
+  };
+  static bool negative(const HalfPlane& h, double x, double y) {
+    const double dx = x - h.ox, dy = y - h.oy;
+    const double v = h.a * dx + h.b * dy;
+    const double m = h.ma * std::fabs(dx) + h.mb * std::fabs(dy);
+    return m >= 1e-290 && m <= 1e290 && v < -1e-14 * m;
+  }
+  HalfPlane planes_[2][3];
+  int count_ = 0;
+};
+
 struct Near {
   double pa, d2;
   // For add_sector, computed once per point (the same expressions, so the same values): the
@@ -524,14 +579,14 @@ class SourceSearch {
     if (!complete || any_unusable_ || !near_.at(pos).usable || !(d2t > 0) ||
         pruned_.size() > kMaxPruned) {
       ++verified_tree;
-      tree_.for_each_in_box(xmin, ymin, xmax, ymax, visit);
+      in_open_triangles(0, xmin, ymin, xmax, ymax, ps, pt, left, right, visit);
       return !between && !(left && right);
     }
     const MwtQuadtree::Node* nodes = tree_.nodes().data();
     auto visit_node = [&](std::uint32_t node) {
       const MwtQuadtree::Node& b = nodes[node];
       if (b.xmin > xmax || b.xmax < xmin || b.ymin > ymax || b.ymax < ymin) return true;
-      return tree_.for_each_in_box(node, xmin, ymin, xmax, ymax, visit);
+      return in_open_triangles(node, xmin, ymin, xmax, ymax, ps, pt, left, right, visit);
     };
     for (const Pruned& pr : pruned_)
       if (pr.key <= limit && !visit_node(pr.node)) return !between && !(left && right);
@@ -547,6 +602,24 @@ class SourceSearch {
     return !between && !(left && right);
   }
 
+  // visit(p) for the points of the subtree of `root` in the box that may lie in an open (still
+  // unblocked) triangle of st or on the segment. On clustered inputs the box holds whole
+  // clusters beside the thin triangles: nodes and points are tested against them first. Kept
+  // out of line: the common verification opens no subtree.
+  template <class Visit>
+  __attribute__((noinline)) bool in_open_triangles(std::uint32_t root, double xmin, double ymin,
+                                                   double xmax, double ymax, const Point& ps,
+                                                   const Point& pt, bool left, bool right,
+                                                   Visit& visit) const {
+    const OpenTriangles open(ps, pt, !left, !right);
+    return tree_.for_each_in_box(
+        root, xmin, ymin, xmax, ymax,
+        [&](std::int32_t p) { return open.point_outside(pts_[p]) || visit(p); },
+        [&](const MwtQuadtree::Node& b) {
+          return open.box_outside(b.xmin, b.ymin, b.xmax, b.ymax);
+        });
+  }
+
   const Point* pts_;
   const MwtQuadtree& tree_;
   NearestNeighborSearch search_;
@@ -560,6 +633,11 @@ class SourceSearch {
 };
 
 }  // namespace
+
+bool diamond_box_may_block(const Point& s, const Point& t, bool left_open, bool right_open,
+                           double xmin, double ymin, double xmax, double ymax) {
+  return !OpenTriangles(s, t, left_open, right_open).box_outside(xmin, ymin, xmax, ymax);
+}
 
 bool diamond_triangle_contains(const Point& s, const Point& t, const Point& p, int side) {
   return orient_filtered(s, t, p) == side && angle_sign(s, t, p, side) > 0 &&

@@ -246,6 +246,51 @@ TEST(MwtDiamond, TrianglePredicateOnItsBoundary) {
   EXPECT_GT(outside, 1000);
 }
 
+TEST(MwtDiamond, BoxFilterNeverHidesABlocker) {
+  // Points within a few ulps of the triangles' boundary rays, and points exactly on the segment:
+  // a box holding a point strictly inside an open triangle, or strictly between s and t, must
+  // never be reported free of blockers (the filter the verification applies before the exact
+  // tests). Boxes far from the triangles must be, or the filter does nothing.
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), f(0.05, 0.95), grow(0.0, 1e-9);
+  std::uniform_int_distribution<int> ulps(-4, 4);
+  int blockers = 0, free_boxes = 0;
+  for (int k = 0; k < 40000; ++k) {
+    double ox = k % 2 ? 5e5 : 0.0, oy = k % 2 ? 6e6 : 0.0;
+    Point a{ox + u(rng), oy + u(rng)}, b{ox + u(rng), oy + u(rng)};
+    double dx = b.x - a.x, dy = b.y - a.y, w = f(rng) * 0.5;
+    int side = k % 4 < 2 ? 1 : -1;
+    bool from_t = (k / 4) % 2;
+    Point base = from_t ? b : a;
+    double sx = from_t ? -dx : dx, sy = from_t ? -dy : dy;
+    double nx = -sy * side * (from_t ? -1 : 1), ny = sx * side * (from_t ? -1 : 1);
+    double depth = kDiamondTan * (k % 3 == 0 ? 1.0 : f(rng));  // on the ray, or inside
+    Point p{base.x + w * sx + depth * w * nx, base.y + w * sy + depth * w * ny};
+    for (int i = ulps(rng); i > 0; --i) p.x = std::nextafter(p.x, INFINITY);
+    for (int i = ulps(rng); i > 0; --i) p.y = std::nextafter(p.y, -INFINITY);
+    bool left = side > 0 || k % 8 == 7, right = side < 0 || k % 8 == 7;
+    if (oracle_inside_upward(a, b, p, side)) {
+      ++blockers;
+      EXPECT_TRUE(diamond_box_may_block(a, b, left, right, p.x, p.y, p.x, p.y));
+      double g = grow(rng);
+      EXPECT_TRUE(diamond_box_may_block(a, b, left, right, p.x - g, p.y - g, p.x + g, p.y));
+    }
+    // Far on the other side of the base (beyond the open triangle's reach).
+    Point q{base.x + 0.5 * sx - 3 * nx, base.y + 0.5 * sy - 3 * ny};
+    if (!left || !right) free_boxes += !diamond_box_may_block(a, b, left, right, q.x, q.y, q.x, q.y);
+  }
+  EXPECT_GT(blockers, 10000);
+  EXPECT_GT(free_boxes, 10000);
+  // Exactly on the segment (lattice points), also at UTM offsets: a blocker for either side.
+  for (double ox : {0.0, 5e5})
+    for (int i = 1; i < 4; ++i) {
+      Point s{ox, ox * 12}, t{ox + 4, ox * 12 + 2}, p{ox + i, ox * 12 + 0.5 * i};
+      for (int open = 1; open < 4; ++open)
+        EXPECT_TRUE(diamond_box_may_block(s, t, open & 1, open & 2, p.x, p.y, p.x, p.y));
+      EXPECT_FALSE(diamond_box_may_block(s, t, true, true, p.x, p.y + 10, p.x + 1, p.y + 11));
+    }
+}
+
 TEST(MwtQuadtree, NearestNeighboursInOrderAndComplete) {
   std::mt19937_64 rng(3);
   for (int trial = 0; trial < 6; ++trial) {

@@ -50,6 +50,13 @@ struct DiamondStats {
 // apex on side `side` of s->t (+1 left, -1 right); exact.
 bool diamond_triangle_contains(const Point& s, const Point& t, const Point& p, int side);
 
+// False only when no point of the closed box [xmin, xmax] x [ymin, ymax] lies strictly inside
+// an open triangle of st (left_open: the left one counts, right_open: the right one) or strictly
+// between s and t: the filter the verification of an edge applies to quadtree nodes and points
+// before the exact tests. Conservative under rounding (true when in doubt).
+bool diamond_box_may_block(const Point& s, const Point& t, bool left_open, bool right_open,
+                           double xmin, double ymin, double xmax, double ymax);
+
 // All edges {s, t}, s < t (indices into `points`, which the caller has put in Hilbert order),
 // that pass the diamond test, sorted by (s, t). Points must be distinct. `threads` > 1 runs the
 // searches on that many threads (the calling one included; only it calls `progress`); the result

@@ -54,10 +54,17 @@ class MwtQuadtree {
   bool for_each_in_box(double xmin, double ymin, double xmax, double ymax, Visit&& visit) const {
     return for_each_in_box(0, xmin, ymin, xmax, ymax, visit);
   }
-  // The same within the subtree of node `root`.
+  // The same within the subtree of node `root`; subtrees whose node `skip` returns true for are
+  // left out (a caller's finer test than the box).
   template <class Visit>
   bool for_each_in_box(std::uint32_t root, double xmin, double ymin, double xmax, double ymax,
-                       Visit&& visit) const;
+                       Visit&& visit) const {
+    return for_each_in_box(root, xmin, ymin, xmax, ymax, visit,
+                           [](const Node&) { return false; });
+  }
+  template <class Visit, class Skip>
+  bool for_each_in_box(std::uint32_t root, double xmin, double ymin, double xmax, double ymax,
+                       Visit&& visit, Skip&& skip) const;
 
  private:
   void build(std::uint32_t node, int level, const std::vector<std::uint32_t>& keys);
@@ -172,16 +179,16 @@ class NearestNeighborSearch {
 
 // ---------------------------------------------------------------------------------------------
 
-template <class Visit>
+template <class Visit, class Skip>
 bool MwtQuadtree::for_each_in_box(std::uint32_t root, double xmin, double ymin, double xmax,
-                                  double ymax, Visit&& visit) const {
+                                  double ymax, Visit&& visit, Skip&& skip) const {
   if (n_ == 0) return true;
   std::uint32_t stack[128];  // depth <= 16 grid levels + count splits of <= 2^31 points
   int top = 0;
   stack[top++] = root;
   while (top > 0) {
     const Node& b = nodes_[stack[--top]];
-    if (b.xmin > xmax || b.xmax < xmin || b.ymin > ymax || b.ymax < ymin) continue;
+    if (b.xmin > xmax || b.xmax < xmin || b.ymin > ymax || b.ymax < ymin || skip(b)) continue;
     if (b.num_children == 0) {
       for (std::uint32_t i = b.begin; i < b.end; ++i) {
         const Point& p = points_[i];
