@@ -24,6 +24,15 @@ struct Box {
 
 constexpr std::size_t kLeaf = 8;
 
+// One worker's findings: which segments it found crossed, and per tree node how many of the
+// node's segments it has not. A pair of nodes whose segments are all known crossed has nothing
+// left to tell: where nearly every segment crosses many others (points all around an empty
+// region), the join stops early instead of visiting every pair of overlapping boxes.
+struct Marks {
+  std::vector<std::uint8_t>& crossed;
+  std::vector<std::uint32_t> uncrossed;
+};
+
 // The hierarchy: a complete binary tree (node 1 the root, children 2v and 2v + 1) over
 // `leaves` = a power of two leaves, leaf j holding segments kLeaf j .. kLeaf (j + 1) - 1.
 class Join {
@@ -43,24 +52,39 @@ class Join {
 
   std::size_t leaves() const { return leaves_; }
   const Box& box(std::size_t v) const { return node_[v]; }
+  // Marks with nothing found yet (crossed must be all zero).
+  Marks fresh(std::vector<std::uint8_t>& crossed) const {
+    Marks m{crossed, std::vector<std::uint32_t>(2 * leaves_, 0)};
+    for (std::size_t k = 0; k < seg_.size(); ++k) ++m.uncrossed[leaves_ + k / kLeaf];
+    for (std::size_t v = leaves_ - 1; v >= 1; --v)
+      m.uncrossed[v] = m.uncrossed[2 * v] + m.uncrossed[2 * v + 1];
+    return m;
+  }
 
   // Pairs inside subtree v.
-  void self(std::size_t v, std::vector<std::uint8_t>& crossed) const {
-    if (v >= leaves_) return test_leaves(v, v, crossed);
-    self(2 * v, crossed);
-    self(2 * v + 1, crossed);
-    join(2 * v, 2 * v + 1, crossed);
+  void self(std::size_t v, Marks& m) const {
+    if (m.uncrossed[v] == 0) return;
+    if (v >= leaves_) return test_leaves(v, v, m);
+    self(2 * v, m);
+    self(2 * v + 1, m);
+    join(2 * v, 2 * v + 1, m);
   }
   // Pairs with one segment in subtree a, the other in subtree b (a != b, same depth).
-  void join(std::size_t a, std::size_t b, std::vector<std::uint8_t>& crossed) const {
-    if (!node_[a].meets(node_[b])) return;
-    if (a >= leaves_) return test_leaves(a, b, crossed);
+  void join(std::size_t a, std::size_t b, Marks& m) const {
+    if (!node_[a].meets(node_[b]) || (m.uncrossed[a] == 0 && m.uncrossed[b] == 0)) return;
+    if (a >= leaves_) return test_leaves(a, b, m);
     for (std::size_t x = 2 * a; x <= 2 * a + 1; ++x)
-      for (std::size_t y = 2 * b; y <= 2 * b + 1; ++y) join(x, y, crossed);
+      for (std::size_t y = 2 * b; y <= 2 * b + 1; ++y) join(x, y, m);
   }
 
  private:
-  void test_leaves(std::size_t a, std::size_t b, std::vector<std::uint8_t>& crossed) const {
+  void mark(std::size_t k, Marks& m) const {
+    if (m.crossed[k]) return;
+    m.crossed[k] = 1;
+    for (std::size_t v = leaves_ + k / kLeaf; v >= 1; v /= 2) --m.uncrossed[v];
+  }
+  void test_leaves(std::size_t a, std::size_t b, Marks& m) const {
+    const std::vector<std::uint8_t>& crossed = m.crossed;
     const std::size_t ns = seg_.size();
     const std::size_t a0 = (a - leaves_) * kLeaf, a1 = std::min(a0 + kLeaf, ns);
     const std::size_t b0 = (b - leaves_) * kLeaf, b1 = std::min(b0 + kLeaf, ns);
@@ -74,7 +98,7 @@ class Join {
         const Point &ea = p_[e.s], &eb = p_[e.t], &fa = p_[f.s], &fb = p_[f.t];
         if (orient_filtered(ea, eb, fa) * orient_filtered(ea, eb, fb) < 0 &&
             orient_filtered(fa, fb, ea) * orient_filtered(fa, fb, eb) < 0)
-          crossed[k] = crossed[l] = 1;
+          mark(k, m), mark(l, m);
       }
     }
   }
@@ -119,8 +143,8 @@ std::vector<std::uint8_t> crossed_segments(const Point* points,
   std::vector<std::vector<std::uint8_t>> marks(nt);
   std::atomic<std::size_t> next{0};
   run_on_threads(nt, [&](unsigned w, const std::atomic<bool>& stop) {
-    std::vector<std::uint8_t>& mine = w == 0 ? crossed : marks[w];
-    if (w != 0) mine.assign(ns, 0);
+    if (w != 0) marks[w].assign(ns, 0);
+    Marks mine = tree.fresh(w == 0 ? crossed : marks[w]);
     if (w == 0 && tick) tick(0.0);  // however the tasks fall, a cancel is seen
     for (;;) {
       if (stop.load(std::memory_order_relaxed)) return;

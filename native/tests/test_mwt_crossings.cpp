@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <random>
 #include <stdexcept>
 #include <vector>
@@ -108,6 +109,33 @@ TEST(MwtCrossings, GridsAndClusters) {
   std::vector<MwtEdge> far;
   for (int k = 0; k < 300; ++k) far.push_back({k, static_cast<int>(clusters.size()) - 1 - k});
   check_all_ways(clusters, far, rng);
+}
+
+TEST(MwtCrossings, NearlyAllCrossedAroundAnEmptyRegion) {
+  // Chords of a jittered circle (nearly every one crosses many), its sides (crossing none), and
+  // a few segments beside it (some crossed, some not): the join stops early where every segment
+  // of two nodes is known crossed, and must still find the few that are not.
+  std::mt19937 rng(21);
+  std::normal_distribution<double> jitter(0.0, 1e-3);
+  std::vector<Point> p;
+  const int m = 120;
+  for (int i = 0; i < m; ++i) {
+    const double a = 2 * 3.141592653589793 * i / m, r = 1 + jitter(rng);
+    p.push_back({r * std::cos(a), r * std::sin(a)});
+  }
+  for (int i = 0; i < 6; ++i) p.push_back({3.0 + 0.1 * i, 0.05 * (i % 2)});
+  std::vector<MwtEdge> seg;
+  for (int s = 0; s < m; ++s)
+    for (int t = s + 1; t < m; ++t)
+      if (t - s == 1 || t - s == m - 1 || (s * 7 + t * 3) % 5 == 0) seg.push_back({s, t});
+  for (int i = 0; i + 2 < 6; ++i) seg.push_back({m + i, m + i + 2});
+  seg.push_back({m, m + 1});
+  const std::vector<std::uint8_t> expected = brute_force(p, seg);
+  const auto uncrossed = std::count(expected.begin(), expected.end(), 0);
+  EXPECT_GT(uncrossed, m);  // the sides, and some beside the circle
+  EXPECT_LT(uncrossed, static_cast<long>(seg.size()) / 4);
+  check_all_ways(p, seg, rng);
+  check_all_ways(hilbert_sorted(p), seg, rng);
 }
 
 TEST(MwtCrossings, ProgressExceptionReachesCaller) {
