@@ -488,3 +488,51 @@ def test_edges_of_any_triangles_match_the_numpy_reference():
     got = measures.edges_from_triangles(disjoint)
     assert len(got) == 3 * 4000
     np.testing.assert_array_equal(got, _edges_by_numpy(disjoint))
+
+
+finite_doubles = st.floats(allow_nan=False, allow_infinity=False, width=64)
+
+
+@settings(max_examples=S.examples(300), **SETTINGS)
+@given(st.lists(finite_doubles, max_size=40))
+def test_exact_sum_is_fsum(values):
+    try:
+        expected = math.fsum(values)
+    except OverflowError:
+        with pytest.raises(OverflowError):
+            measures.exact_sum(values)
+        return
+    assert measures.exact_sum(values) == expected
+
+
+def test_exact_sum_ties_and_specials():
+    # Round-half-even cases: the rest exactly half an ulp of the result, with a tiny tail of
+    # either sign deciding the direction; cancellation to zero; subnormals; specials.
+    half = 2.0 ** -53
+    for values in ([1.0, half], [1.0, half, 2.0 ** -106], [1.0, half, -2.0 ** -106],
+                   [1.0 + 2 * half, half], [1e16, 1.0, 1e-16], [1e100, 1.0, -1e100],
+                   [5e-324] * 7, [0.1] * 10, [-0.5, 0.25, 0.25], [], [1e308, 1e308, -1e308]):
+        try:
+            expected = math.fsum(values)
+        except OverflowError:
+            with pytest.raises(OverflowError):
+                measures.exact_sum(values)
+            continue
+        assert measures.exact_sum(values) == expected, values
+    assert measures.exact_sum([math.inf, 1.0]) == math.inf
+    assert math.isnan(measures.exact_sum([math.nan, 1.0]))
+    with pytest.raises(ValueError):
+        measures.exact_sum([math.inf, -math.inf])
+    lengths = np.random.default_rng(3).random(200_000)
+    assert measures.exact_sum(lengths) == math.fsum(lengths)
+
+
+def test_edge_lengths_are_numpy_hypot():
+    rng = np.random.default_rng(8)
+    xy = np.concatenate([rng.random((500, 2)), rng.random((500, 2)) * 1e3 + [5e5, 6e6]])
+    edges = rng.integers(0, len(xy), (4000, 2)).astype(np.int32)
+    d = xy[edges[:, 1]] - xy[edges[:, 0]]
+    np.testing.assert_array_equal(measures.edge_lengths(xy, edges), np.hypot(d[:, 0], d[:, 1]))
+    assert len(measures.edge_lengths(xy, np.zeros((0, 2), np.int32))) == 0
+    with pytest.raises(ValueError, match="out of range"):
+        measures.edge_lengths(xy, np.array([[0, len(xy)]], np.int32))

@@ -157,6 +157,40 @@ void bind_delaunay(py::module_& m) {
       "Undirected edges (E, 2) int32, a < b, one per edge, from a triangulation with half-edges.");
 
   m.def(
+      "edge_lengths",
+      [](PointArray xy, IndexArray edges) {
+        const auto* points = as_points(xy, "xy");
+        const auto n = static_cast<std::size_t>(xy.shape(0));
+        if (edges.ndim() != 2 || edges.shape(1) != 2)
+          throw py::value_error("edges must have shape (E, 2)");
+        const std::int32_t* e = edges.data();
+        for (py::ssize_t i = 0; i < edges.size(); ++i)
+          if (e[i] < 0 || static_cast<std::size_t>(e[i]) >= n)
+            throw py::value_error("edge vertex index out of range");
+        std::vector<double> lengths;
+        {
+          py::gil_scoped_release release;
+          lengths = optimaltin::edge_lengths(points, e, static_cast<std::size_t>(edges.shape(0)));
+        }
+        auto count = static_cast<py::ssize_t>(lengths.size());
+        return to_numpy(std::move(lengths), {count});
+      },
+      py::arg("xy"), py::arg("edges"),
+      "Planimetric length (hypot) of each edge (E, 2) int32 of the points xy (n, 2).");
+
+  m.def(
+      "exact_sum",
+      [](py::array_t<double, py::array::c_style | py::array::forcecast> values) {
+        const double* v = values.data();
+        const auto count = static_cast<std::size_t>(values.size());
+        py::gil_scoped_release release;
+        return optimaltin::exact_sum(v, count);
+      },
+      py::arg("values"),
+      "Sum of the values rounded once, as math.fsum; not finite when a value is not or a\n"
+      "partial sum overflows (math.fsum raises there).");
+
+  m.def(
       "unique_edges_of_triangles",
       [](IndexArray triangles) {
         if (triangles.ndim() != 2 || triangles.shape(1) != 3)

@@ -140,6 +140,52 @@ std::vector<std::int32_t> unique_edges_of_triangles(const std::int32_t* triangle
   return edges;
 }
 
+std::vector<double> edge_lengths(const Point* points, const std::int32_t* edges, std::size_t count) {
+  std::vector<double> out(count);
+  for (std::size_t e = 0; e < count; ++e) {
+    const Point &a = points[edges[2 * e]], &b = points[edges[2 * e + 1]];
+    out[e] = std::hypot(b.x - a.x, b.y - a.y);
+  }
+  return out;
+}
+
+double exact_sum(const double* values, std::size_t count) {
+  // partials: non-overlapping, increasing in magnitude, summing exactly to the values so far.
+  std::vector<double> partials;
+  for (std::size_t k = 0; k < count; ++k) {
+    double x = values[k];
+    if (!std::isfinite(x)) return x - x + x;  // NaN for an infinity or a NaN
+    std::size_t kept = 0;
+    for (double y : partials) {
+      if (std::fabs(x) < std::fabs(y)) std::swap(x, y);
+      const double hi = x + y, lo = y - (hi - x);  // hi + lo == x + y exactly (|x| >= |y|)
+      if (lo != 0.0) partials[kept++] = lo;
+      x = hi;
+    }
+    if (!std::isfinite(x)) return x;  // a partial sum overflowed
+    partials.resize(kept);
+    partials.push_back(x);
+  }
+  // Add from the largest down until the rest cannot change the rounding; then a tie (the rest
+  // exactly half an ulp of the result) is broken by the sign of what lies below it.
+  double hi = 0.0, lo = 0.0;
+  std::size_t n = partials.size();
+  if (n > 0) {
+    hi = partials[--n];
+    while (n > 0) {
+      const double x = hi, y = partials[--n];
+      hi = x + y;
+      lo = y - (hi - x);
+      if (lo != 0.0) break;
+    }
+    if (n > 0 && ((lo < 0.0 && partials[n - 1] < 0.0) || (lo > 0.0 && partials[n - 1] > 0.0))) {
+      const double y = 2.0 * lo, x = hi + y;
+      if (y == x - hi) hi = x;
+    }
+  }
+  return hi;
+}
+
 namespace {
 
 using Interval = CGAL::Interval_nt<false>;  // inside Protect_FPU_rounding (rounding upwards)

@@ -3,6 +3,8 @@
 Combinatorial facts (hull membership, triangle order) come from the native core's exact
 predicates; lengths, areas and angles are floating point on a fixed structure.
 """
+import math
+
 import numpy as np
 
 
@@ -42,11 +44,20 @@ def local_minima(z, edges, exclude=None):
 
 
 def edge_lengths(xy, edges):
-    """Planimetric (2D) length of each edge."""
-    ends = edges.T  # (2, E): gathers into contiguous rows are much faster than row gathers
-    dx = xy[:, 0][ends[1]] - xy[:, 0][ends[0]]
-    dy = xy[:, 1][ends[1]] - xy[:, 1][ends[0]]
-    return np.hypot(dx, dy)
+    """Planimetric (2D) length of each edge: ``np.hypot`` of the coordinate differences, in one
+    native pass."""
+    from . import _native
+    return _native.edge_lengths(np.asarray(xy, dtype=np.float64),
+                                np.asarray(edges, dtype=np.int32).reshape(-1, 2))
+
+
+def exact_sum(values):
+    """``math.fsum(values)`` (the sum rounded once), natively; ``math.fsum`` itself where that
+    is not finite, for its result or its OverflowError."""
+    from . import _native
+    values = np.asarray(values, dtype=np.float64)
+    total = _native.exact_sum(values)
+    return total if math.isfinite(total) else math.fsum(values)
 
 
 def triangle_attributes(xy, z, triangles):

@@ -7,7 +7,6 @@ components inside by enumerating the edges that connect them. Faces beyond that 
 back here and are solved by an exact integer program over their empty triangles (``face_ilp``).
 See ``docs/algorithms/mwt.md``.
 """
-import math
 import time
 from dataclasses import dataclass, field
 
@@ -16,6 +15,7 @@ import numpy as np
 from . import _native
 from .errors import CanceledError, InputError
 from .face_ilp import solve_length_face
+from .measures import exact_sum
 from .points import PointSet, prepare_points
 from .tin import Tin, _call_native
 
@@ -117,7 +117,7 @@ def mwt(points, z=None, lmt_plus=True, threads=0, time_limit=600.0, progress=Non
     triangles = np.concatenate(pieces).astype(np.int32)
     tin = Tin(points, triangles, optimal=False, progress=progress, is_canceled=is_canceled)
     check_triangulation(points.xy, tin)
-    report.total_length = math.fsum(tin.edge_lengths)
+    report.total_length = exact_sum(tin.edge_lengths)
     report.optimal = report.optimal and bool(stats["all_decided"])
     report.lower_bound = report.total_length - bound_gap
     tin.optimal = report.optimal

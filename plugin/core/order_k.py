@@ -14,7 +14,8 @@ import numpy as np
 from . import _native, coupled_ilp
 from .errors import CanceledError, InputError
 from .face_ilp import solve_face
-from .measures import convex_edge_count, edges_from_triangles, largest_area_ratio, local_minima
+from .measures import (convex_edge_count, edges_from_triangles, exact_sum, largest_area_ratio,
+                       local_minima)
 from .points import PointSet, prepare_points
 from .tin import Tin, _call_native
 
@@ -339,7 +340,7 @@ def measure(tin, objective, hull_minima):
     if objective == OBJECTIVE_MAX_DEGREE:
         return float(tin.degree.max()) if len(tin.degree) else 0.0
     if objective == OBJECTIVE_LENGTH:
-        return math.fsum(tin.edge_lengths)
+        return exact_sum(tin.edge_lengths)
     if objective == OBJECTIVE_MIN_ANGLE:
         return float(tin.attributes["min_angle_deg"].min())
     if objective == OBJECTIVE_MAX_AREA:

@@ -18,7 +18,6 @@ Methods:
 Whatever the method, the bridge bound of Theorem 3 (``_native.bridge_bounds``) is a proven lower
 bound, so a heuristic TIN that reaches it is proven optimal too.
 """
-import math
 import time
 from dataclasses import dataclass, field
 
@@ -26,6 +25,7 @@ import numpy as np
 
 from . import _native
 from .errors import CanceledError, InputError
+from .measures import exact_sum
 from .points import PointSet
 from .reduced_edges import reduced_edges
 from .stabbing_ilp import solve
@@ -195,7 +195,7 @@ def _best(results):
     """The lowest stabbing number, then the shortest total length, then the first found."""
     def key(item):
         tin = item[1]
-        return tin.stabbing_number, math.fsum(tin.edge_lengths)
+        return tin.stabbing_number, exact_sum(tin.edge_lengths)
     return min(results.items(), key=key)
 
 

@@ -1,5 +1,4 @@
 """The TIN result object and the Delaunay entry point."""
-import math
 from functools import cached_property
 
 import numpy as np
@@ -12,7 +11,7 @@ except ImportError as exc:  # say what to do instead of a puzzling partial-impor
         "(it must be built for /usr/bin/python3, the one QGIS runs): run `make build` "
         f"(or `make install`) in the repository ({exc})") from exc
 from .errors import CanceledError, CollinearPointsError, DuplicatePointsError, InputError
-from .measures import (edge_lengths, edges_from_triangles, local_minima, stab_loads,
+from .measures import (edge_lengths, edges_from_triangles, exact_sum, local_minima, stab_loads,
                        stabbing_number, triangle_attributes, vertex_degrees)
 from .points import PointSet, prepare_points
 
@@ -122,7 +121,7 @@ class Tin:
             "NUM_TRIANGLES": len(self.triangles),
             "LOCAL_MINIMA": int(self.local_min.sum()),
             "LOCAL_MINIMA_WITH_HULL": int(self.local_min_with_hull.sum()),
-            "TOTAL_LENGTH": math.fsum(self.edge_lengths),
+            "TOTAL_LENGTH": exact_sum(self.edge_lengths),
             "MAX_ORDER": int(self.order.max()) if len(self.order) else 0,
             "MIN_ANGLE": float(self.attributes["min_angle_deg"].min()) if len(self.triangles) else 0.0,
             "STABBING_NUMBER": self.stabbing_number,

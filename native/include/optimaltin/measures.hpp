@@ -33,8 +33,17 @@ std::vector<std::int32_t> unique_edges(const std::int32_t* triangles, const std:
 
 // The same for any list of triangles (no half-edges; edges may repeat any number of times):
 // one (a, b), a < b, per distinct edge, in the order of its first side (triangle t's sides
-// are v0 v1, v1 v2, v2 v0). Linear: the sides are bucketed by their smaller vertex.
+// are v0 v1, v1 v2, v2 v0). Expected linear: one pass over a hash set of the sides.
 std::vector<std::int32_t> unique_edges_of_triangles(const std::int32_t* triangles, std::size_t m);
+
+// Planimetric length of each of the `count` edges (pairs of point indices): std::hypot of the
+// coordinate differences, the C library's hypot as numpy's is.
+std::vector<double> edge_lengths(const Point* points, const std::int32_t* edges, std::size_t count);
+
+// The sum of the values rounded once, to nearest with ties to even (the value of Python's
+// math.fsum), from Shewchuk's non-overlapping partial sums. Not finite when a value is not, or
+// when a partial sum overflows (math.fsum raises there).
+double exact_sum(const double* values, std::size_t count);
 
 // Order of each triangle: the number of points strictly inside its circumcircle (points on the
 // circle do not count); -1 for a degenerate (zero-area) triangle. Either orientation is accepted. Candidates come from a
