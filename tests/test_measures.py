@@ -493,16 +493,20 @@ def test_edges_of_any_triangles_match_the_numpy_reference():
 finite_doubles = st.floats(allow_nan=False, allow_infinity=False, width=64)
 
 
-@settings(max_examples=S.examples(300), **SETTINGS)
-@given(st.lists(finite_doubles, max_size=40))
-def test_exact_sum_is_fsum(values):
+def _check_sum_like_fsum(values):
     try:
         expected = math.fsum(values)
     except OverflowError:
         with pytest.raises(OverflowError):
             measures.exact_sum(values)
         return
-    assert measures.exact_sum(values) == expected
+    assert measures.exact_sum(values) == expected, values
+
+
+@settings(max_examples=S.examples(300), **SETTINGS)
+@given(st.lists(finite_doubles, max_size=40))
+def test_exact_sum_is_fsum(values):
+    _check_sum_like_fsum(values)
 
 
 def test_exact_sum_ties_and_specials():
@@ -512,13 +516,7 @@ def test_exact_sum_ties_and_specials():
     for values in ([1.0, half], [1.0, half, 2.0 ** -106], [1.0, half, -2.0 ** -106],
                    [1.0 + 2 * half, half], [1e16, 1.0, 1e-16], [1e100, 1.0, -1e100],
                    [5e-324] * 7, [0.1] * 10, [-0.5, 0.25, 0.25], [], [1e308, 1e308, -1e308]):
-        try:
-            expected = math.fsum(values)
-        except OverflowError:
-            with pytest.raises(OverflowError):
-                measures.exact_sum(values)
-            continue
-        assert measures.exact_sum(values) == expected, values
+        _check_sum_like_fsum(values)
     assert measures.exact_sum([math.inf, 1.0]) == math.inf
     assert math.isnan(measures.exact_sum([math.nan, 1.0]))
     with pytest.raises(ValueError):

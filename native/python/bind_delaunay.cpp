@@ -12,14 +12,21 @@ void require_finite(const optimaltin::Point* p, std::size_t n) {
       throw py::value_error("xy row " + std::to_string(i) + " is not finite: remove NaN/inf points");
 }
 
+// The array's data, once every index is a point of 0 .. n - 1 and it has `columns` columns.
+const std::int32_t* checked_indices(const IndexArray& a, py::ssize_t columns, std::size_t n,
+                                    const char* what) {
+  if (a.ndim() != 2 || a.shape(1) != columns)
+    throw py::value_error(std::string(what) + "s must have shape (m, " +
+                          std::to_string(columns) + ")");
+  const std::int32_t* v = a.data();
+  for (py::ssize_t i = 0; i < a.size(); ++i)
+    if (v[i] < 0 || static_cast<std::size_t>(v[i]) >= n)
+      throw py::value_error(std::string(what) + " vertex index out of range");
+  return v;
+}
+
 const std::int32_t* checked_triangles(const IndexArray& triangles, std::size_t n) {
-  if (triangles.ndim() != 2 || triangles.shape(1) != 3)
-    throw py::value_error("triangles must have shape (m, 3)");
-  const std::int32_t* t = triangles.data();
-  for (py::ssize_t i = 0; i < triangles.size(); ++i)
-    if (t[i] < 0 || static_cast<std::size_t>(t[i]) >= n)
-      throw py::value_error("triangle vertex index out of range");
-  return t;
+  return checked_indices(triangles, 3, n, "triangle");
 }
 
 }  // namespace
@@ -160,13 +167,8 @@ void bind_delaunay(py::module_& m) {
       "edge_lengths",
       [](PointArray xy, IndexArray edges) {
         const auto* points = as_points(xy, "xy");
-        const auto n = static_cast<std::size_t>(xy.shape(0));
-        if (edges.ndim() != 2 || edges.shape(1) != 2)
-          throw py::value_error("edges must have shape (E, 2)");
-        const std::int32_t* e = edges.data();
-        for (py::ssize_t i = 0; i < edges.size(); ++i)
-          if (e[i] < 0 || static_cast<std::size_t>(e[i]) >= n)
-            throw py::value_error("edge vertex index out of range");
+        const std::int32_t* e =
+            checked_indices(edges, 2, static_cast<std::size_t>(xy.shape(0)), "edge");
         std::vector<double> lengths;
         {
           py::gil_scoped_release release;
