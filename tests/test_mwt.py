@@ -84,10 +84,16 @@ def test_reference_weights(name, expected):
                                   "grid_exact_5x5.txt", "uniform_200_s105.txt"])
 def test_plain_lmt_gives_the_same_weight(name):
     xy = np.loadtxt(os.path.join(MWT_DATA, name), ndmin=2)
-    with_plus, plain = run(xy, lmt_plus=True), run(xy, lmt_plus=False)
-    assert plain.optimal and with_plus.optimal
-    assert plain.report.total_length == pytest.approx(with_plus.report.total_length, rel=1e-13)
-    assert with_plus.report.lmt_possible <= plain.report.lmt_possible
+    plain, default = run(xy, lmt_plus=False), run(xy)
+    always = run(xy, lmt_plus_always=True)
+    for tin in (plain, default, always):
+        assert tin.optimal
+        assert tin.report.total_length == pytest.approx(always.report.total_length, rel=1e-13)
+    assert always.report.stats["lmt_plus_ran"] and not plain.report.stats["lmt_plus_ran"]
+    assert always.report.lmt_possible <= default.report.lmt_possible <= plain.report.lmt_possible
+    # By default LMT+ runs only when the plain skeleton leaves a face that is not simple (the
+    # circle's centre has no certain edge).
+    assert default.report.stats["lmt_plus_ran"] == (name == "circle_center_24.txt")
 
 
 def _instances(rng, count, n_range):

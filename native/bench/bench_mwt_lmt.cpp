@@ -58,7 +58,8 @@ int main(int argc, char** argv) {
       auto t1 = bench::Clock::now();
       MwtGraph g = build_halfedges(p.data(), n, edges, nullptr, threads);
       auto t2 = bench::Clock::now();
-      LmtStats s = lmt_skeleton(g, p.data(), plus, nullptr, threads);
+      const LmtPlus mode = plus ? LmtPlus::kAlways : LmtPlus::kNever;
+      LmtStats s = lmt_skeleton(g, p.data(), mode, nullptr, threads);
       std::printf("%9zu %4d %11zu %10zu %10zu %10zu %10zu |"
                   " %7.3f %7.3f %7.3f %7.3f %7.3f %7.3f %7.0f | %3u %7.3f %8zu %8zu\n",
                   n, seed, s.edges, s.possible_lmt, s.possible_plus, s.certain_lmt, s.certain_plus,

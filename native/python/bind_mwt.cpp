@@ -38,6 +38,7 @@ py::dict stats_dict(const optimaltin::MwtStats& s) {
   d["t_halfedges"] = s.t_halfedges;
   d["t_lmt"] = s.t_lmt;
   d["t_lmt_plus"] = s.t_lmt_plus;
+  d["lmt_plus_ran"] = s.lmt_plus_ran;
   d["t_certain"] = s.t_certain;
   d["t_faces"] = s.t_faces;
   return d;
@@ -48,8 +49,8 @@ py::dict stats_dict(const optimaltin::MwtStats& s) {
 void bind_mwt(py::module_& m) {
   m.def(
       "mwt",
-      [](PointArray xy, bool lmt_plus, int threads, std::size_t max_face_runs, py::object progress,
-         py::object is_canceled) {
+      [](PointArray xy, bool lmt_plus, bool lmt_plus_always, int threads,
+         std::size_t max_face_runs, py::object progress, py::object is_canceled) {
         const auto* points = as_points(xy, "xy");
         auto n = static_cast<std::size_t>(xy.shape(0));
         for (std::size_t i = 0; i < n; ++i)
@@ -57,11 +58,15 @@ void bind_mwt(py::module_& m) {
             throw py::value_error("xy row " + std::to_string(i) + " is not finite");
         if (threads < 0) throw py::value_error("threads must be >= 0");
         auto monitor = make_progress(progress, is_canceled);
+        using optimaltin::LmtPlus;
+        const LmtPlus plus = !lmt_plus          ? LmtPlus::kNever
+                             : lmt_plus_always ? LmtPlus::kAlways
+                                               : LmtPlus::kIfNonsimpleFaces;
         optimaltin::MwtResult result;
         {
           py::gil_scoped_release release;
           result = optimaltin::minimum_weight_triangulation(
-              points, n, {lmt_plus, threads, max_face_runs}, monitor);
+              points, n, {plus, threads, max_face_runs}, monitor);
         }
         py::dict out;
         out["triangles"] = rows(result.triangles);
@@ -76,7 +81,8 @@ void bind_mwt(py::module_& m) {
         out["stats"] = stats_dict(result.stats);
         return out;
       },
-      py::arg("xy"), py::arg("lmt_plus") = true, py::arg("threads") = 0,
+      py::arg("xy"), py::arg("lmt_plus") = true, py::arg("lmt_plus_always") = false,
+      py::arg("threads") = 0,
       py::arg("max_face_runs") = 5000,
       py::arg("progress") = py::none(), py::arg("is_canceled") = py::none(),
       "Minimum-weight triangulation: triangles of the faces closed natively (CCW, input ids), "

@@ -62,6 +62,7 @@ MwtResult minimum_weight_triangulation(const Point* input, std::size_t n,
   stats.certain_edges = lmt.certain_plus;
   stats.t_lmt = lmt.seconds_init + lmt.seconds_loop;
   stats.t_lmt_plus = lmt.seconds_plus;
+  stats.lmt_plus_ran = lmt.ran_plus;
   stats.t_certain = lmt.seconds_certain;
 
   t0 = Clock::now();

@@ -467,7 +467,29 @@ MwtUnsolvedFace describe_face(const MwtGraph& g, const Point* p, const Cycle& ou
   return u;
 }
 
+// The classes of points joined by certain edges.
+UnionFind certain_components(const MwtGraph& g) {
+  UnionFind uf(g.num_points);
+  for (std::uint32_t h = 0; h < g.num_halfedges(); ++h)
+    if (g.status[h] == EdgeStatus::Certain && h < g.twin[h])
+      uf.unite(g.target[g.twin[h]], g.target[h]);
+  return uf;
+}
+
+// every_face_simple, with the certain components already found: one class (a point without
+// certain edges is a class of its own).
+bool every_face_simple(const MwtGraph& g, UnionFind& components) {
+  for (std::size_t v = 0; v < g.num_points; ++v)
+    if (components.find(static_cast<std::int32_t>(v)) != 0) return false;
+  return true;
+}
+
 }  // namespace
+
+bool every_face_simple(const MwtGraph& graph) {
+  UnionFind components = certain_components(graph);
+  return every_face_simple(graph, components);
+}
 
 MwtFaceResult triangulate_faces(const MwtGraph& g, const Point* points, Progress* progress,
                                 std::size_t max_dp_runs, unsigned threads) {
@@ -500,15 +522,8 @@ MwtFaceResult triangulate_faces(const MwtGraph& g, const Point* points, Progress
         succ[c] = static_cast<std::uint32_t>((it == lo ? hi : it) - cert.begin()) - 1;
       }
   });
-  UnionFind uf(n);
-  bool connected = true;
-  for (std::size_t v = 0; v < n; ++v) {
-    if (cfirst[v] == cfirst[v + 1]) connected = false;
-    for (std::uint32_t c = cfirst[v]; c < cfirst[v + 1]; ++c)
-      uf.unite(static_cast<std::int32_t>(v), g.target[cert[c]]);
-  }
-  for (std::size_t v = 0; v < n && connected; ++v)
-    connected = uf.find(static_cast<std::int32_t>(v)) == 0;
+  UnionFind uf = certain_components(g);
+  bool connected = every_face_simple(g, uf);
 
   double done = 0.0;  // the stage's share done, for the ticks inside the dynamic program
   PolygonDp dp(g, points, r, progress, &done);

@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "optimaltin/mwt_crossings.hpp"
+#include "optimaltin/mwt_faces.hpp"
 #include "optimaltin/parallel.hpp"
 
 namespace optimaltin {
@@ -664,7 +665,7 @@ void certain_pass(MwtGraph& g, const Point* p, unsigned threads, std::size_t& po
 
 }  // namespace
 
-LmtStats lmt_skeleton(MwtGraph& graph, const Point* points, bool lmt_plus, Progress* progress,
+LmtStats lmt_skeleton(MwtGraph& graph, const Point* points, LmtPlus lmt_plus, Progress* progress,
                       unsigned threads, std::uint32_t remembered_list_length) {
   LmtStats st;
   for (std::uint32_t h = 0; h < graph.num_halfedges(); ++h)
@@ -673,7 +674,8 @@ LmtStats lmt_skeleton(MwtGraph& graph, const Point* points, bool lmt_plus, Progr
       if (graph.hull[h] || graph.hull[graph.twin[h]]) ++st.hull_edges;
     }
   // Shares of the stage: init, loop, crossings [, LMT+, crossings].
-  const double b1 = 0.05, b2 = lmt_plus ? 0.45 : 0.8, b3 = lmt_plus ? 0.55 : 1.0, b4 = 0.9;
+  const bool may_plus = lmt_plus != LmtPlus::kNever;
+  const double b1 = 0.05, b2 = may_plus ? 0.45 : 0.8, b3 = may_plus ? 0.55 : 1.0, b4 = 0.9;
   if (progress) progress->report(0.0);
   auto t0 = Clock::now();
   Lmt lmt(graph, points, Ticker{progress, 0.0, b1}, threads);
@@ -700,7 +702,9 @@ LmtStats lmt_skeleton(MwtGraph& graph, const Point* points, bool lmt_plus, Progr
   st.seconds_certain = since(t0);
   st.possible_plus = st.possible_lmt;
   st.certain_plus = st.certain_lmt;
-  if (lmt_plus) {
+  st.ran_plus = lmt_plus == LmtPlus::kAlways ||
+                (lmt_plus == LmtPlus::kIfNonsimpleFaces && !every_face_simple(graph));
+  if (st.ran_plus) {
     t0 = Clock::now();
     lmt.remember_from(remembered_list_length);
     if (leaves >= 2)

@@ -569,7 +569,7 @@ TEST(MwtFaces, SameResultForAnyThreadCount) {
     Pts p;
     for (std::int32_t i : order) p.push_back(raw[i]);
     MwtGraph g = build_halfedges(p.data(), p.size(), diamond_edges(p.data(), p.size()));
-    lmt_skeleton(g, p.data(), true);
+    lmt_skeleton(g, p.data(), LmtPlus::kAlways);
     MwtFaceResult one = triangulate_faces(g, p.data());
     ASSERT_TRUE(one.unsolved.empty());
     ASSERT_EQ(one.nonsimple_faces, 0u);  // connected: the parallel path

@@ -19,6 +19,7 @@
 
 #include "optimaltin/hilbert.hpp"
 #include "optimaltin/mwt_diamond.hpp"
+#include "optimaltin/mwt_faces.hpp"
 #include "optimaltin/mwt_halfedges.hpp"
 #include "optimaltin/mwt_lmt.hpp"
 
@@ -27,6 +28,9 @@ using namespace optimaltin;
 namespace {
 
 using Points = std::vector<Point>;
+
+// LMT+ on or off (the tests of LMT+ itself run it whatever the faces are).
+LmtPlus plus_mode(bool plus) { return plus ? LmtPlus::kAlways : LmtPlus::kNever; }
 
 bool point_free(const Points& p, int a, int b) {
   for (int r = 0; r < static_cast<int>(p.size()); ++r)
@@ -228,7 +232,7 @@ void check_against_oracle(const Points& p, const std::string& what) {
   ASSERT_GT(oracle.lmts, 0) << what;
   for (bool plus : {false, true}) {
     MwtGraph g = build_halfedges(p.data(), p.size(), all_pairs(p));
-    lmt_skeleton(g, p.data(), plus);
+    lmt_skeleton(g, p.data(), plus_mode(plus));
     std::string tag = what + (plus ? " LMT+" : " LMT");
     check_structure(g, p, tag);
     for (std::size_t e = 0; e < oracle.edges.size(); ++e) {
@@ -320,7 +324,7 @@ void check_fixpoint(const Points& p, const std::string& what, bool plus,
   brute.fixpoint(false);
   if (plus) brute.fixpoint(true);
   MwtGraph g = build_halfedges(p.data(), p.size(), all_pairs(p));
-  LmtStats st = lmt_skeleton(g, p.data(), plus, nullptr, 1, remembered);
+  LmtStats st = lmt_skeleton(g, p.data(), plus_mode(plus), nullptr, 1, remembered);
   std::size_t alive = 0;
   for (std::size_t v = 0; v < g.num_points; ++v)
     for (std::uint32_t h = g.begin(v); h < g.end(v); ++h) {
@@ -535,9 +539,9 @@ TEST(MwtLmt, LargerRandomSets) {
     std::vector<MwtEdge> cand = diamond_candidates(p);
     MwtGraph g1 = build_halfedges(p.data(), p.size(), cand);
     MwtGraph g2 = g1, g3 = g1;
-    LmtStats s1 = lmt_skeleton(g1, p.data(), false);
-    LmtStats s2 = lmt_skeleton(g2, p.data(), true);
-    lmt_skeleton(g3, p.data(), true, nullptr, 1, 0);  // every side-edge search resumed
+    LmtStats s1 = lmt_skeleton(g1, p.data(), LmtPlus::kNever);
+    LmtStats s2 = lmt_skeleton(g2, p.data(), LmtPlus::kAlways);
+    lmt_skeleton(g3, p.data(), LmtPlus::kAlways, nullptr, 1, 0);  // every side-edge search resumed
     std::string what = "n " + std::to_string(n);
     ASSERT_EQ(g2.status, g3.status) << what << ": resumed side-edge searches changed LMT+";
     check_structure(g1, p, what);
@@ -615,13 +619,13 @@ TEST(MwtLmt, ParallelLoopGivesSequentialStatuses) {
     for (bool plus : {false, true}) {
       if (plus && !c.plus) continue;
       MwtGraph ref = g0;
-      LmtStats s1 = lmt_skeleton(ref, c.p.data(), plus, nullptr, 1);
+      LmtStats s1 = lmt_skeleton(ref, c.p.data(), plus_mode(plus), nullptr, 1);
       EXPECT_EQ(s1.loop_root_edges, 0u);
       for (unsigned threads : {2u, 3u, 8u}) {
         std::string what = c.name + (plus ? " LMT+" : " LMT") + " threads " +
                            std::to_string(threads);
         MwtGraph g = g0;
-        LmtStats s = lmt_skeleton(g, c.p.data(), plus, nullptr, threads);
+        LmtStats s = lmt_skeleton(g, c.p.data(), plus_mode(plus), nullptr, threads);
         EXPECT_GT(s.loop_root_edges, 0u) << what << ": the parallel loop did not run";
         if (plus) EXPECT_GT(s.plus_root_edges, 0u) << what << ": LMT+ did not run in parallel";
         ASSERT_TRUE(g.status == ref.status) << what;
@@ -636,9 +640,43 @@ TEST(MwtLmt, ParallelLoopGivesSequentialStatuses) {
   Points small = random_points(rng, 100);
   std::vector<MwtEdge> cand = diamond_candidates(small);
   MwtGraph a = build_halfedges(small.data(), small.size(), cand), b = a;
-  lmt_skeleton(a, small.data(), true, nullptr, 1);
-  EXPECT_EQ(lmt_skeleton(b, small.data(), true, nullptr, 8).loop_root_edges, 0u);
+  lmt_skeleton(a, small.data(), LmtPlus::kAlways, nullptr, 1);
+  EXPECT_EQ(lmt_skeleton(b, small.data(), LmtPlus::kAlways, nullptr, 8).loop_root_edges, 0u);
   EXPECT_TRUE(a.status == b.status);
+}
+
+// By default LMT+ runs only when the plain skeleton leaves a face that is not simple, and then
+// gives LMT+'s statuses; otherwise the plain ones. every_face_simple must agree with the faces
+// stage's own count of faces that are not simple.
+TEST(MwtLmt, PlusRunsOnlyWhereAFaceIsNotSimple) {
+  std::mt19937_64 rng(77);
+  std::vector<Points> inputs{random_points(rng, 400), grid(12, 9), lattice_subset(rng, 300, 30),
+                             circle_centre(24), circle_centre(17)};
+  Points rings = circle_centre(20);  // a circle with its centre inside a random cloud
+  for (Point& q : rings) q.x += 30, q.y += 30;
+  std::uniform_real_distribution<double> u(0.0, 60.0);
+  while (rings.size() < 300) {
+    Point q{u(rng), u(rng)};
+    if (std::hypot(q.x - 30, q.y - 30) > 10) rings.push_back(q);
+  }
+  inputs.push_back(rings);
+  int simple_cases = 0, other_cases = 0;
+  for (Points& p : inputs) {
+    SCOPED_TRACE(p.size());
+    std::vector<MwtEdge> cand = diamond_candidates(p);
+    const MwtGraph g0 = build_halfedges(p.data(), p.size(), cand);
+    MwtGraph plain = g0, chosen = g0, always = g0;
+    lmt_skeleton(plain, p.data(), LmtPlus::kNever);
+    const bool simple = every_face_simple(plain);
+    EXPECT_EQ(simple, triangulate_faces(plain, p.data()).nonsimple_faces == 0);
+    ++(simple ? simple_cases : other_cases);
+    LmtStats s = lmt_skeleton(chosen, p.data(), LmtPlus::kIfNonsimpleFaces, nullptr, 2);
+    EXPECT_EQ(s.ran_plus, !simple);
+    lmt_skeleton(always, p.data(), LmtPlus::kAlways);
+    EXPECT_TRUE(chosen.status == (simple ? plain.status : always.status));
+  }
+  EXPECT_GE(simple_cases, 2);
+  EXPECT_GE(other_cases, 2);
 }
 
 TEST(MwtLmt, ParallelLoopFixpointAndCancel) {
@@ -646,7 +684,7 @@ TEST(MwtLmt, ParallelLoopFixpointAndCancel) {
   Points p = random_points(rng, 2000);
   std::vector<MwtEdge> cand = diamond_candidates(p);
   MwtGraph g = build_halfedges(p.data(), p.size(), cand);
-  lmt_skeleton(g, p.data(), false, nullptr, 4);
+  lmt_skeleton(g, p.data(), LmtPlus::kNever, nullptr, 4);
   check_structure(g, p, "parallel");
   check_own_fixpoint(g, p, false, "parallel");
   Points q = random_points(rng, 20000);
@@ -657,7 +695,7 @@ TEST(MwtLmt, ParallelLoopFixpointAndCancel) {
   // while the other workers run.
   Progress cancel([&](double f) { return f < 0.1 || ++calls < 3; },
                   std::chrono::milliseconds(0));
-  EXPECT_THROW(lmt_skeleton(g2, q.data(), false, &cancel, 2), Canceled);
+  EXPECT_THROW(lmt_skeleton(g2, q.data(), LmtPlus::kNever, &cancel, 2), Canceled);
 }
 
 TEST(MwtLmt, ProgressIsCalled) {
@@ -672,11 +710,11 @@ TEST(MwtLmt, ProgressIsCalled) {
     ++calls;
     return true;
   });
-  lmt_skeleton(g, p.data(), true, &progress);
+  lmt_skeleton(g, p.data(), LmtPlus::kAlways, &progress);
   EXPECT_GT(calls, 1);
   Progress cancel([](double) { return false; });
   MwtGraph g2 = build_halfedges(p.data(), p.size(), cand);
-  EXPECT_THROW(lmt_skeleton(g2, p.data(), false, &cancel), Canceled);
+  EXPECT_THROW(lmt_skeleton(g2, p.data(), LmtPlus::kNever, &cancel), Canceled);
 }
 
 }  // namespace

@@ -44,13 +44,15 @@ MAX_FACE_RUNS = 5000
 
 
 def mwt(points, z=None, lmt_plus=True, threads=0, time_limit=600.0, progress=None,
-        is_canceled=None, log=None, max_face_runs=MAX_FACE_RUNS):
+        is_canceled=None, log=None, max_face_runs=MAX_FACE_RUNS, lmt_plus_always=False):
     """Minimum-weight triangulation (least total edge length), proven optimal.
 
     Parameters
     ----------
     points : PointSet, or array_like (n, 2) of x, y (``z`` optional: zeros without it)
-    lmt_plus : bool, run the improved LMT-skeleton (Aichholzer et al.) after the plain one
+    lmt_plus : bool, run the improved LMT-skeleton (Aichholzer et al.) after the plain one when
+        the plain one leaves a face with something inside (else every face is simple and the
+        dynamic programs close them all; the result is the same either way)
     threads : int, worker threads for the diamond filter, the half-edge sort, the LMT and LMT+
         loops, the crossing tests and the faces (0 = all cores; the result is the same for any
         count)
@@ -59,6 +61,8 @@ def mwt(points, z=None, lmt_plus=True, threads=0, time_limit=600.0, progress=Non
     log : callable(str), optional, receives notes on faces solved by the integer program
     max_face_runs : int, see MAX_FACE_RUNS (0: every face with components inside goes to the
         integer program)
+    lmt_plus_always : bool, with ``lmt_plus``, run it even when every face is already simple
+        (for the figures of Haas's Table 2)
 
     Returns
     -------
@@ -85,8 +89,9 @@ def mwt(points, z=None, lmt_plus=True, threads=0, time_limit=600.0, progress=Non
         if progress is not None:
             progress(0.95 * fraction)
 
-    result = _call_native(_native.mwt, points.xy, bool(lmt_plus), int(threads),
-                          int(max_face_runs), progress=native_progress, is_canceled=is_canceled)
+    result = _call_native(_native.mwt, points.xy, bool(lmt_plus), bool(lmt_plus_always),
+                          int(threads), int(max_face_runs), progress=native_progress,
+                          is_canceled=is_canceled)
     stats = dict(result["stats"])
     report = MwtReport(diamond_edges=stats["diamond_edges"],
                        lmt_possible=stats["possible_edges"], lmt_certain=stats["certain_edges"],

@@ -13,8 +13,8 @@ Sections (``--only tables|tsplib|speed``; all by default):
           size up to 1e4 as in the paper, fewer above (``--big-instances``, default 3 at 1e5 and
           1 at 1e6): edges passing the diamond test, visited neighbours per point (mean, max),
           queries whose dead sectors covered all of 2 pi (Table 1); possible and certain edges
-          after LMT and LMT+, simple polygons (faces of more than 3 corners; Table 2). Mean and
-          standard deviation, beside the paper's.
+          after LMT and LMT+ (LMT+ run everywhere, as in the paper), simple polygons (faces of
+          more than 3 corners; Table 2). Mean and standard deviation, beside the paper's.
   tsplib  every instance in ../shared/data/tsplib (exact duplicates removed, the coordinates
           as written): seconds, faces, non-simple faces, OPTIMAL; the total time.
   speed   uniform and normal (sigma 1) points at 1e4, 1e5, 1e6 (1e7 with ``--huge``): wall, the
@@ -97,7 +97,8 @@ def child(spec_json):
     del xy
     before = status_mib("VmRSS")
     t0 = time.perf_counter()
-    tin = core.mwt(pts, lmt_plus=spec.get("lmt_plus", True), threads=spec.get("threads", 0))
+    tin = core.mwt(pts, lmt_plus=spec.get("lmt_plus", True), threads=spec.get("threads", 0),
+                   lmt_plus_always=spec.get("lmt_plus_always", False))
     wall = time.perf_counter() - t0
     peak = status_mib("VmHWM")
     r = tin.report
@@ -160,7 +161,10 @@ class Bench:
               f"{'certain LMT+':>22} {'faces':>18} {'s':>6}", flush=True)
         for n in a.table_sizes:
             count = a.instances if n <= 10_000 else (a.big_instances if n <= 100_000 else 1)
-            runs = [run_child(dict(kind="uniform", n=n, seed=[2018, n, i]))[0]
+            # LMT+ everywhere: its figures are the paper's (by default it runs only where the
+            # plain skeleton leaves a face that is not simple).
+            runs = [run_child(dict(kind="uniform", n=n, seed=[2018, n, i],
+                                   lmt_plus_always=True))[0]
                     for i in range(count)]
             st = [r["stats"] for r in runs]
             cols = {"edges": [s["diamond_edges"] for s in st],

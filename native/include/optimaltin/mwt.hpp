@@ -12,14 +12,16 @@
 #include <cstdint>
 #include <vector>
 
+#include "optimaltin/mwt_lmt.hpp"
 #include "optimaltin/predicates.hpp"
 #include "optimaltin/progress.hpp"
 
 namespace optimaltin {
 
 struct MwtOptions {
-  bool lmt_plus = true;  // the improved LMT-skeleton after the plain one
-  int threads = 0;       // threads for the diamond filter and the LMT loop; 0 = all cores
+  // The improved LMT-skeleton after the plain one (see LmtPlus): the same result either way.
+  LmtPlus lmt_plus = LmtPlus::kIfNonsimpleFaces;
+  int threads = 0;  // threads for the diamond filter and the LMT loop; 0 = all cores
   // Dynamic program runs allowed per face with components inside (their branching is
   // exponential); a face over the cap is returned as an open face.
   std::size_t max_face_runs = 5000;
@@ -34,6 +36,7 @@ struct MwtStats {
   std::size_t diamond_edges = 0;
   std::size_t lmt_possible = 0, lmt_certain = 0;          // after the plain LMT loop
   std::size_t possible_edges = 0, certain_edges = 0;      // final (after LMT+ when run)
+  bool lmt_plus_ran = false;                              // see LmtPlus
   std::size_t faces = 0, simple_faces = 0, nonsimple_faces = 0, max_face_corners = 0;
   std::size_t simple_polygons = 0;  // simple faces of more than 3 corners
   std::size_t dp_runs = 0;          // dynamic program runs (polygons and enumeration branches)

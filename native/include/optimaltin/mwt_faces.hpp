@@ -77,6 +77,10 @@ struct MwtFaceResult {
   std::vector<MwtUnsolvedFace> unsolved;
 };
 
+// True when the certain edges join all points (so every point has one): then every face is one
+// boundary walk with nothing inside, which the dynamic program closes.
+bool every_face_simple(const MwtGraph& graph);
+
 // Triangulates every face of the certain edges of `graph` (statuses set by the LMT-skeleton)
 // optimally. `max_dp_runs` caps the branching of one face with inner components. Progress ticks
 // in the face loop; cancel throws Canceled. When the certain edges are connected (the usual

@@ -35,6 +35,7 @@ struct LmtStats {
   std::size_t certain_lmt = 0;
   std::size_t possible_plus = 0;   // after LMT+ (equal to the *_lmt figures when it is off)
   std::size_t certain_plus = 0;
+  bool ran_plus = false;           // whether LMT+ ran
   double seconds_init = 0;         // scan pointers
   double seconds_loop = 0;         // plain LMT loop
   double seconds_certain = 0;      // crossing tests (both passes)
@@ -44,18 +45,26 @@ struct LmtStats {
   std::size_t plus_root_edges = 0; // the same for LMT+
 };
 
+// When the improved LMT-skeleton runs after the plain one. It only ever turns Possible edges
+// Impossible (and then some Possible edges Certain), so any choice gives the same MWT: what it
+// buys is smaller faces, and faces with inner components made simple. When every face of the
+// plain skeleton is already simple (every_face_simple), the dynamic programs close them all,
+// and LMT+ is skipped: around an empty region with many points on its boundary it is the
+// costliest stage by far (Haas §5.2 suggests limiting it to the faces that are not simple).
+enum class LmtPlus : std::uint8_t { kNever, kIfNonsimpleFaces, kAlways };
+
 // Sets every half-edge's status (twins equal): Impossible for edges in no locally minimal
 // triangulation (proven), Certain for hull edges and for the surviving edges crossed by no other
 // non-Impossible edge, Possible otherwise. Precondition: `graph` from build_halfedges() over
 // `points`, all half-edges Possible except the hull ones (Certain), and the candidate edges a
-// superset of the MWT edges (e.g. the diamond-test edges). With `lmt_plus`, the Aichholzer et al.
-// improvement runs on the edges surviving the plain loop. Progress ticks; cancel throws Canceled.
+// superset of the MWT edges (e.g. the diamond-test edges). The Aichholzer et al. improvement runs
+// on the edges surviving the plain loop as `lmt_plus` says. Progress ticks; cancel throws Canceled.
 // `threads` > 1 runs the plain loop and LMT+ on that many std::threads (Haas §4.4: vertex
 // ranges in Hilbert order, cut edges postponed to the parent; sequential below 64 points per
 // thread), and the crossing tests; the statuses do not depend on it.
 // `remembered_list_length`: LMT+ remembers where each side-edge search stopped when the two
 // edge lists it merges hold at least this many edges (exact either way; a memory/time trade).
-LmtStats lmt_skeleton(MwtGraph& graph, const Point* points, bool lmt_plus,
+LmtStats lmt_skeleton(MwtGraph& graph, const Point* points, LmtPlus lmt_plus,
                       Progress* progress = nullptr, unsigned threads = 1,
                       std::uint32_t remembered_list_length = 128);
 
