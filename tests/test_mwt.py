@@ -17,7 +17,7 @@ import pytest
 import oracle
 import orderk_oracle as ko
 from optimal_tin import core
-from optimal_tin.core import CanceledError, InputError
+from optimal_tin.core import CanceledError, InputError, measures
 from optimal_tin.core.mwt import MAX_FACE_RUNS
 
 SHARED = os.path.join(os.path.dirname(__file__), "..", "..", "shared", "data")
@@ -223,6 +223,40 @@ def test_integer_program_faces_give_the_same_weight():
     assert len(by_ip.report.integer_program_faces) == by_ip.report.nonsimple_faces
     assert by_ip.optimal
     assert by_ip.report.total_length == pytest.approx(by_dp.report.total_length, rel=1e-12)
+
+
+# A regular 17-gon and its centre perturbed by about 1e-9: the face around the centre has
+# triangulations within 4e-9 of each other in length, below HiGHS's gap.
+NEAR_TIE_17_GON = [
+    [1.0000000002647689, 3.141054760157909e-10], [0.9324722294213428, 0.361241665311723],
+    [0.7390089158514528, 0.6736956425058035], [0.44573835434314196, 0.8951632901001606],
+    [0.09226835959151206, 0.9957341756807759], [-0.273662989570488, 0.9618256445367536],
+    [-0.6026346357251677, 0.7980172259682065], [-0.8502171348932023, 0.5264321639984132],
+    [-0.9829731009811277, 0.1837495186533523], [-0.9829730992759569, -0.18374951675615003],
+    [-0.850217136872489, -0.5264321615881754], [-0.6026346375605142, -0.798017227691136],
+    [-0.2736629890703484, -0.9618256437621604], [0.09226836069180697, -0.9957341747887772],
+    [0.4457383550682809, -0.8951632914478345], [0.7390089157542233, -0.6736956451199374],
+    [0.9324722290153811, -0.36124166476726], [-6.453203094679462e-10, 5.327684926737798e-10]]
+
+
+def test_integer_program_faces_are_exact_at_near_ties():
+    # The integer program's faces must give the exact optimum, as the enumeration (whose
+    # comparisons are exact) does, even where triangulations differ far below HiGHS's gap.
+    rng = np.random.default_rng(12)
+    cases = [np.array(NEAR_TIE_17_GON)]
+    for trial in range(8):
+        k = 12 + trial
+        angle = 2 * np.pi * np.arange(k) / k
+        xy = np.vstack([np.column_stack([np.cos(angle), np.sin(angle)]), [[0.0, 0.0]]])
+        cases.append(xy + rng.uniform(-1e-9, 1e-9, size=xy.shape))
+    with_faces = 0
+    for xy in cases:
+        by_dp, by_ip = run(xy), run(xy, max_face_runs=0)
+        assert by_ip.optimal and by_dp.optimal
+        assert measures.compare_total_length(xy, by_ip.edges, by_dp.edges) == 0, len(xy)
+        assert by_ip.report.lower_bound == by_ip.report.total_length
+        with_faces += bool(by_ip.report.integer_program_faces)
+    assert with_faces >= 4
 
 
 def test_rings_with_points_inside_match_the_integer_program():

@@ -3,6 +3,7 @@
 #include "callbacks.hpp"
 #include "optimaltin/delaunay.hpp"
 #include "optimaltin/measures.hpp"
+#include "optimaltin/radical_sum.hpp"
 
 namespace {
 
@@ -191,6 +192,25 @@ void bind_delaunay(py::module_& m) {
       py::arg("values"),
       "Sum of the values rounded once, as math.fsum; not finite when a value is not or a\n"
       "partial sum overflows (math.fsum raises there).");
+
+  m.def(
+      "compare_total_length",
+      [](PointArray xy, IndexArray a, IndexArray b) {
+        const auto* points = as_points(xy, "xy");
+        const auto n = static_cast<std::size_t>(xy.shape(0));
+        auto edges = [n](const IndexArray& array) {
+          const std::int32_t* e = checked_indices(array, 2, n, "edge");
+          std::vector<optimaltin::MwtEdge> out(static_cast<std::size_t>(array.shape(0)));
+          for (std::size_t i = 0; i < out.size(); ++i) out[i] = {e[2 * i], e[2 * i + 1]};
+          return out;
+        };
+        const std::vector<optimaltin::MwtEdge> ea = edges(a), eb = edges(b);
+        py::gil_scoped_release release;
+        return optimaltin::compare_total_length(points, ea, eb);
+      },
+      py::arg("xy"), py::arg("a"), py::arg("b"),
+      "The exact sign (-1, 0, 1) of total length of edges a (E, 2) minus that of edges b, the\n"
+      "lengths Euclidean over the double coordinates xy (exact arithmetic where needed).");
 
   m.def(
       "unique_edges_of_triangles",

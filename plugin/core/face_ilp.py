@@ -16,6 +16,13 @@ it is 1 next to the boundary and so 1 everywhere: the triangles tile the face, a
 they use every point. Minima add ``y_v >= 1 - sum of X_e`` over the face's non-fixed edges from
 ``v`` to a lower vertex (``X_e`` = the triangles on one side of ``e``); length minimizes
 ``sum len_e X_e``.
+
+Lengths: HiGHS's "optimal" is optimal only up to its gap and tolerances, and faces have
+triangulations far closer in length than that (near-symmetric points). So every solution within
+``_NEAR_WINDOW`` of HiGHS's optimum is enumerated (each new one excluded by a no-good cut, until
+none is left), and the lightest is found by exact comparison of the sums of square roots
+(``measures.compare_total_length``). The window is a hundred times HiGHS's absolute gap, so the
+exact optimum is among them. (The MWT's faces; order-k lengths are compared in floating point.)
 """
 import math
 import time
@@ -24,9 +31,16 @@ import numpy as np
 from scipy.optimize import Bounds, LinearConstraint, milp
 from scipy.sparse import coo_matrix
 
+from .measures import compare_total_length
+
 #: HiGHS stops at an absolute gap of 1e-6 that scipy cannot change; lengths are scaled so that
 #: the face's boundary measures this much, which keeps that gap below ~1e-9 of the optimum.
 _LENGTH_SCALE = 1e3
+#: Scaled length above HiGHS's optimum within which every solution is compared exactly.
+_NEAR_WINDOW = 1e-4
+#: Most solutions compared so; beyond (exact ties in symmetric faces can make many) the lightest
+#: found is kept and optimality is not claimed.
+_NEAR_LIMIT = 200
 
 #: The message of a face with no triangulation at all (possible inside a polygon).
 INFEASIBLE = "infeasible: the face has no order-k triangulation"
@@ -106,10 +120,7 @@ def solve_face(xy, rank, face, objective, time_limit):
             return face["delaunay"], None, False, INFEASIBLE
         return face["delaunay"], None, False, (
             f"found no solution within {time_limit:g} s ({res.message})")
-    x = res.x[:m]
-    if np.any(np.abs(x - np.round(x)) > 1e-6) or x.min() < -1e-6 or x.max() > 1 + 1e-6:
-        raise RuntimeError("integer program returned a point outside the 0/1 bounds")
-    chosen = x > 0.5
+    chosen = _checked_binary(res.x[:m])
     system.verify(chosen)
     used = np.zeros(ne, dtype=bool)
     used[edge[chosen[owner]]] = True
@@ -127,6 +138,56 @@ def solve_face(xy, rank, face, objective, time_limit):
                f"stopped at the time limit {time_limit:g} s ({res.message}); best solution found "
                "kept, optimality not proven")
     return tri[chosen], value, optimal, message
+
+
+def _exactly_lightest(xy, system, coef, constraints, first, free_edges, deadline):
+    """The exactly lightest of the solutions within ``_NEAR_WINDOW`` of ``first`` (HiGHS's
+    optimum, a 0/1 mask over the ``len(coef)`` triangle variables, all of them binary).
+
+    Returns ``(chosen, complete, count)``: ``complete`` when every solution in the window was
+    enumerated (then ``chosen`` is an exact optimum), ``count`` how many there were.
+    ``free_edges(chosen)`` gives the ``(E, 2)`` edges whose lengths count.
+    """
+    m = len(coef)
+    window = LinearConstraint(coef[None, :], -np.inf, float(coef[first].sum()) + _NEAR_WINDOW)
+    found = [first]
+    while len(found) <= _NEAR_LIMIT:
+        remaining = deadline - time.monotonic()
+        if remaining <= 0:
+            break
+        # No-good cuts: sum of x over a found tiling's triangles <= their count - 1 excludes it
+        # and nothing else (no other tiling contains all of its triangles).
+        rows = np.repeat(np.arange(len(found)), [int(f.sum()) for f in found])
+        cols = np.concatenate([np.flatnonzero(f) for f in found])
+        cuts = LinearConstraint(coo_matrix((np.ones(len(cols)), (rows, cols)),
+                                           shape=(len(found), m)).tocsr(), -np.inf,
+                                np.array([f.sum() - 1.0 for f in found]))
+        res = milp(coef, constraints=[*constraints, window, cuts], integrality=np.ones(m),
+                   bounds=Bounds(np.zeros(m), np.ones(m)),
+                   options={"time_limit": remaining, "mip_rel_gap": 0.0, "presolve": False})
+        if res.status == 2:  # infeasible: no other solution in the window
+            return _lightest(xy, found, free_edges), True, len(found)
+        if res.x is None:
+            break
+        found.append(_checked_binary(res.x))
+        system.verify(found[-1])
+    return _lightest(xy, found, free_edges), False, len(found)
+
+
+def _lightest(xy, solutions, free_edges):
+    best, best_edges = solutions[0], free_edges(solutions[0])
+    for chosen in solutions[1:]:
+        edges = free_edges(chosen)
+        if compare_total_length(xy, edges, best_edges) < 0:
+            best, best_edges = chosen, edges
+    return best
+
+
+def _checked_binary(x):
+    """The 0/1 mask of a solver point, which must be integral and within the bounds."""
+    if np.any(np.abs(x - np.round(x)) > 1e-6) or x.min() < -1e-6 or x.max() > 1 + 1e-6:
+        raise RuntimeError("integer program returned a point outside the 0/1 bounds")
+    return x > 0.5
 
 
 class TilingSystem:
@@ -205,21 +266,38 @@ def solve_length_face(xy, fixed_sides, triangles, time_limit):
     res = milp(coef, constraints=[system.constraint(m)], integrality=np.ones(m),
                bounds=Bounds(np.zeros(m), np.ones(m)),
                options={"time_limit": float(time_limit), "mip_rel_gap": 0.0, "presolve": False})
-    seconds = time.monotonic() - start
     if res.x is None:
         return None, None, False, 0.0, f"found no solution within {time_limit:g} s ({res.message})"
-    x = res.x
-    if np.any(np.abs(x - np.round(x)) > 1e-6) or x.min() < -1e-6 or x.max() > 1 + 1e-6:
-        raise RuntimeError("integer program returned a point outside the 0/1 bounds")
-    chosen = x > 0.5
+    chosen = _checked_binary(res.x)
     system.verify(chosen)
-    used = np.zeros(len(keys), dtype=bool)
-    used[system.edge[chosen[system.owner]]] = True
-    value = math.fsum(lengths[used & free_edge])
-    optimal = res.status == 0
-    bound = value if optimal else max(0.0, float(getattr(res, "mip_dual_bound", 0.0) or 0.0)
-                                      / scale)
-    message = (f"solved to proven optimality in {seconds:.2f} s" if optimal else
-               f"stopped at the time limit {time_limit:g} s ({res.message}); best solution found "
-               f"kept, {value - bound:.6g} above the proven bound")
+
+    def used_free(chosen):
+        used = np.zeros(len(keys), dtype=bool)
+        used[system.edge[chosen[system.owner]]] = True
+        return used & free_edge
+
+    def free_edges(chosen):
+        k = keys[used_free(chosen)]
+        return np.stack([k >> 32, k % (1 << 32)], axis=1)
+
+    dual = float(getattr(res, "mip_dual_bound", 0.0) or 0.0) / scale
+    optimal, near = res.status == 0, 1
+    if optimal:
+        chosen, optimal, near = _exactly_lightest(xy, system, coef, [system.constraint(m)],
+                                                  chosen, free_edges, start + time_limit)
+        dual -= 2e-6 / scale  # HiGHS's absolute gap, twice, in the face's lengths
+    seconds = time.monotonic() - start
+    value = math.fsum(lengths[used_free(chosen)])
+    bound = value if optimal else max(0.0, dual)
+    if optimal:
+        message = f"solved to proven optimality in {seconds:.2f} s"
+    elif res.status == 0:
+        message = (f"{near} solutions within {_NEAR_WINDOW / scale:.3g} of the optimum, more "
+                   "than could be compared exactly in time (near-ties); the lightest of them is "
+                   "kept, optimality not proven")
+    else:
+        message = (f"stopped at the time limit {time_limit:g} s ({res.message}); best solution "
+                   f"found kept, {value - bound:.6g} above the proven bound")
+    if optimal and near > 1:
+        message += f" ({near} near-optimal solutions compared exactly)"
     return tri[chosen].astype(np.int32), value, optimal, min(bound, value), message

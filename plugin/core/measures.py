@@ -60,6 +60,15 @@ def exact_sum(values):
     return total if math.isfinite(total) else math.fsum(values)
 
 
+def compare_total_length(xy, a, b):
+    """The exact sign (-1, 0, 1) of the total length of edges ``a`` minus that of ``b`` (each
+    ``(E, 2)`` point indices), the lengths Euclidean over the double coordinates ``xy``."""
+    from . import _native
+    return _native.compare_total_length(np.asarray(xy, dtype=np.float64),
+                                        np.asarray(a, dtype=np.int32).reshape(-1, 2),
+                                        np.asarray(b, dtype=np.int32).reshape(-1, 2))
+
+
 def triangle_attributes(xy, z, triangles):
     """Per-triangle ``area`` (2D), ``slope_deg``, ``aspect_deg`` and ``min_angle_deg``.
 
