@@ -170,6 +170,43 @@ def test_bad_parameters_and_cancel():
         orderk(big, np.zeros(len(big)), k=3, objective=7, is_canceled=lambda: True)
 
 
+def test_an_unfinished_integer_program_never_beats_the_fallback_down(monkeypatch):
+    """An integer program stopped at TIME_LIMIT keeps its incumbent only when that is no worse
+    than the fallback (here HiGHS is made to stop with the longest tiling)."""
+    import scipy.optimize
+    import optimal_tin.core.face_ilp as face_ilp_module
+    real_milp = scipy.optimize.milp
+
+    def stopped_at_the_worst(c, **kwargs):
+        res = real_milp(-np.asarray(c), **kwargs)
+        res.status = 1  # as if stopped at the time limit
+        return res
+
+    monkeypatch.setattr(face_ilp_module, "milp", stopped_at_the_worst)
+    rng = np.random.default_rng(1)
+    xy = ko.grid_points(6, 6, holes=2, rng=rng)
+    xy = xy + rng.uniform(-0.05, 0.05, xy.shape)  # no ties: the longest tiling is longer
+    notes = []
+    tin = orderk(xy, np.zeros(len(xy)), k=4, objective=OBJECTIVE_LENGTH, log=notes.append)
+    assert tin.report.exact_fallback_faces >= 1 and not tin.optimal
+    assert tin.report.value <= tin.report.delaunay_value
+    assert any("kept its Delaunay triangles" in n for n in notes)
+
+
+def test_parameters_are_checked():
+    xy, z = [[0, 0], [1, 0], [1, 1], [0, 1], [0.3, 0.6]], np.arange(5.0)
+    for bad in (dict(k=2.7), dict(k=-1), dict(k="2"), dict(objective=1.5), dict(objective=8),
+                dict(objective=True), dict(time_limit=float("nan")), dict(time_limit=0),
+                dict(time_limit=float("inf"))):
+        with pytest.raises(InputError):
+            orderk(xy, z, **bad)
+    # Whole numbers of any type are taken; K beyond n - 3 is the same as n - 3.
+    assert orderk(xy, z, objective=1.0, k=np.int64(2)).report.value == \
+        orderk(xy, z, objective=1, k=2).report.value
+    big = orderk(xy, z, k=10 ** 9)
+    assert big.report.k == 10 ** 9 and big.report.value == orderk(xy, z, k=2).report.value
+
+
 def test_faces_not_solved_exactly_keep_a_valid_tin_and_say_so(monkeypatch):
     """A face too large for the integer program (here: any face) or out of time keeps the flip
     heuristic's triangles (minima) or its Delaunay triangles (length); OPTIMAL is then false

@@ -71,11 +71,9 @@ def solve_face(xy, rank, face, objective, time_limit):
     ends_lo, ends_hi = keys >> 32, keys % (1 << 32)
     high = np.where(rank[ends_lo] > rank[ends_hi], ends_lo, ends_hi)
     if objective == 1:
-        perimeter = lengths[is_fixed].sum() or 1.0
-        scale = _LENGTH_SCALE / perimeter
         # Each free edge is counted once, through its triangles on the left of lo -> hi.
         use = free & forward
-        np.add.at(objective_coef, owner[use], lengths[edge[use]] * scale)
+        np.add.at(objective_coef, owner[use], _scaled(lengths, is_fixed)[edge[use]])
     elif objective >= 2:
         # Bottleneck: minimise t >= cost_i x_i over the exact integer ranks ``costs``.
         costs = np.asarray(face["costs"], dtype=np.float64)
@@ -138,6 +136,13 @@ def solve_face(xy, rank, face, objective, time_limit):
                f"stopped at the time limit {time_limit:g} s ({res.message}); best solution found "
                "kept, optimality not proven")
     return tri[chosen], value, optimal, message
+
+
+def _scaled(lengths, is_fixed):
+    """Lengths in units of 1/_LENGTH_SCALE of the fixed sides' total (divided first: finite
+    even for subnormal coordinates)."""
+    perimeter = lengths[is_fixed].sum() or 1.0
+    return lengths / perimeter * _LENGTH_SCALE
 
 
 def _exactly_lightest(xy, system, coef, constraints, first, free_edges, deadline):
@@ -259,10 +264,9 @@ def solve_length_face(xy, fixed_sides, triangles, time_limit):
     keys, free_edge = system.keys, ~system.is_fixed
     lengths = np.hypot(*(xy[keys % (1 << 32)] - xy[keys >> 32]).T)
     perimeter = lengths[system.is_fixed].sum() or 1.0
-    scale = _LENGTH_SCALE / perimeter
     coef = np.zeros(m)
     use = system.forward & free_edge[system.edge]  # each free edge once, via its left triangles
-    np.add.at(coef, system.owner[use], lengths[system.edge[use]] * scale)
+    np.add.at(coef, system.owner[use], _scaled(lengths, system.is_fixed)[system.edge[use]])
     res = milp(coef, constraints=[system.constraint(m)], integrality=np.ones(m),
                bounds=Bounds(np.zeros(m), np.ones(m)),
                options={"time_limit": float(time_limit), "mip_rel_gap": 0.0, "presolve": False})
@@ -280,19 +284,20 @@ def solve_length_face(xy, fixed_sides, triangles, time_limit):
         k = keys[used_free(chosen)]
         return np.stack([k >> 32, k % (1 << 32)], axis=1)
 
-    dual = float(getattr(res, "mip_dual_bound", 0.0) or 0.0) / scale
+    unit = perimeter / _LENGTH_SCALE  # a length of 1 in the program
+    dual = float(getattr(res, "mip_dual_bound", 0.0) or 0.0) * unit
     optimal, near = res.status == 0, 1
     if optimal:
         chosen, optimal, near = _exactly_lightest(xy, system, coef, [system.constraint(m)],
                                                   chosen, free_edges, start + time_limit)
-        dual -= 2e-6 / scale  # HiGHS's absolute gap, twice, in the face's lengths
+        dual -= 2e-6 * unit  # HiGHS's absolute gap, twice, in the face's lengths
     seconds = time.monotonic() - start
     value = math.fsum(lengths[used_free(chosen)])
     bound = value if optimal else max(0.0, dual)
     if optimal:
         message = f"solved to proven optimality in {seconds:.2f} s"
     elif res.status == 0:
-        message = (f"{near} solutions within {_NEAR_WINDOW / scale:.3g} of the optimum, more "
+        message = (f"{near} solutions within {_NEAR_WINDOW * unit:.3g} of the optimum, more "
                    "than could be compared exactly in time (near-ties); the lightest of them is "
                    "kept, optimality not proven")
     else:

@@ -14,8 +14,8 @@ import numpy as np
 from . import _native, coupled_ilp
 from .errors import CanceledError, InputError
 from .face_ilp import solve_face
-from .measures import (convex_edge_count, edges_from_triangles, exact_sum, largest_area_ratio,
-                       local_minima)
+from .measures import (convex_edge_count, edge_lengths, edges_from_triangles, exact_sum,
+                       largest_area_ratio, local_minima)
 from .points import PointSet, prepare_points
 from .tin import Tin, _call_native
 
@@ -107,14 +107,14 @@ def orderk(points, z=None, k=2, objective=OBJECTIVE_MINIMA, hull_minima=False, t
         if z is None:
             raise InputError("z is required when points are given as an array")
         points = prepare_points(points, z)
-    k = int(k)
-    if k < 0:
-        raise InputError(f"K must be a non-negative integer, got {k}")
-    check_objective(objective)
-    if not time_limit or time_limit <= 0:
-        raise InputError(f"TIME_LIMIT must be positive, got {time_limit}")
+    k = check_k(k)
+    objective = check_objective(objective)
+    check_time_limit(time_limit)
+    # A circumcircle holds at most n - 3 other points: a larger K changes nothing (and the
+    # native structures grow with it).
+    native_k = min(k, max(len(points.xy) - 3, 0))
     if objective in COUPLED_OBJECTIVES:
-        return _orderk_coupled(points, k, objective, hull_minima, time_limit, progress,
+        return _orderk_coupled(points, k, native_k, objective, hull_minima, time_limit, progress,
                                is_canceled, log, start)
     rank = vertex_rank(points.z)
 
@@ -123,7 +123,7 @@ def orderk(points, z=None, k=2, objective=OBJECTIVE_MINIMA, hull_minima=False, t
             progress(0.9 * fraction)
 
     result = _call_native(
-        lambda xy, p, c: _native.orderk(xy, rank, k, objective, bool(hull_minima), p, c),
+        lambda xy, p, c: _native.orderk(xy, rank, native_k, objective, bool(hull_minima), p, c),
         points.xy, progress=native_progress, is_canceled=is_canceled)
     report = _structure_report(result, k, objective, hull_minima)
 
@@ -132,7 +132,7 @@ def orderk(points, z=None, k=2, objective=OBJECTIVE_MINIMA, hull_minima=False, t
     report.exact_fallback_faces = len(faces)
     face_values = []
     deadline = time.monotonic() + time_limit
-    fallback = _Fallback(points.xy, rank, k, objective, hull_minima, result)
+    fallback = _Fallback(points.xy, rank, native_k, objective, hull_minima, result)
     for number, face in enumerate(faces):
         if is_canceled is not None and is_canceled():
             raise CanceledError("canceled")
@@ -147,7 +147,8 @@ def orderk(points, z=None, k=2, objective=OBJECTIVE_MINIMA, hull_minima=False, t
         elif remaining > 0 and size <= MAX_INTEGER_PROGRAM_TRIANGLES:
             triangles, value, optimal, message = solve_face(points.xy, rank, face, objective,
                                                             remaining)
-            if triangles is face["delaunay"]:
+            if triangles is face["delaunay"] or (not optimal and fallback.better(face, value)):
+                # No solution in time, or one that is worse than the fallback's.
                 triangles, how = fallback.triangles(face)
                 value = fallback.value(face)
                 message += f"; kept {how}"
@@ -200,13 +201,14 @@ def _structure_report(result, k, objective, hull_minima):
     return report
 
 
-def _orderk_coupled(points, k, objective, hull_minima, time_limit, progress, is_canceled, log,
-                    start):
-    """Objectives 5-7 on a point set: the order-k structure natively, then one integer program
-    over all its alive triangles (``coupled_ilp``). If it finds no solution in time, or the
-    triangles are too many, the Delaunay TIN (an order-k TIN for every K) is kept and OPTIMAL is
-    false."""
-    structure = _call_native(lambda xy, p, c: _native.orderk_structure(xy, k, p, c), points.xy,
+def _orderk_coupled(points, k, native_k, objective, hull_minima, time_limit, progress,
+                    is_canceled, log, start):
+    """Objectives 5-7 on a point set: the order-k structure natively (``native_k``, K capped at
+    n - 3), then one integer program over all its alive triangles (``coupled_ilp``). If it finds
+    no solution in time, or the triangles are too many, the Delaunay TIN (an order-k TIN for
+    every K) is kept and OPTIMAL is false."""
+    structure = _call_native(lambda xy, p, c: _native.orderk_structure(xy, native_k, p, c),
+                             points.xy,
                              progress=(lambda f: progress(0.5 * f)) if progress else None,
                              is_canceled=is_canceled)
     if is_canceled is not None and is_canceled():
@@ -248,6 +250,16 @@ def _orderk_coupled(points, k, objective, hull_minima, time_limit, progress, is_
     return tin
 
 
+def _free_length(xy, triangles, fixed_sides):
+    """Total length of the edges of ``triangles`` that are not among ``fixed_sides``, as the
+    integer program counts a face's length."""
+    edges = edges_from_triangles(np.asarray(triangles, dtype=np.int32).reshape(-1, 3))
+    n = np.int64(len(xy))
+    fixed = np.sort(np.asarray(fixed_sides, dtype=np.int64).reshape(-1, 2), axis=1)
+    free = ~np.isin(edges[:, 0].astype(np.int64) * n + edges[:, 1], fixed[:, 0] * n + fixed[:, 1])
+    return exact_sum(edge_lengths(xy, edges[free]))
+
+
 class _Fallback:
     """Triangles for a face that is not solved exactly: for fewest minima, those of the flip
     heuristic's TIN (an order-k triangulation contains every fixed edge, so its triangles split
@@ -278,6 +290,18 @@ class _Fallback:
             triangles, halfedges = self._heuristic()
             self.minima = local_minima(rank, edges_from_triangles(triangles, halfedges))
         return int(np.count_nonzero(self.minima[np.unique(face["tokens"])]))
+
+    def better(self, face, value):
+        """Whether the fallback triangles beat ``value``, the face's share of an integer
+        program's unfinished solution (fewest minima and length; False for the others)."""
+        xy, rank, k, objective, hull_minima, result = self.args
+        if value is None:
+            return False
+        if objective == OBJECTIVE_MINIMA:
+            return self.value(face) < value
+        if objective == OBJECTIVE_LENGTH:
+            return _free_length(xy, face["delaunay"], face["fixed_sides"]) < value
+        return False
 
     def _heuristic(self):
         xy, rank, k, objective, hull_minima, result = self.args
@@ -322,11 +346,38 @@ def _triangle_keys(triangles, n):
     return np.array([f"{a},{b},{c}" for a, b, c in t.tolist()])
 
 
+def _whole_number(value):
+    """``value`` as an int when it is a whole number (not a bool), else None."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer,
+                                                                    np.floating)):
+        return None
+    return int(value) if math.isfinite(value) and float(value).is_integer() else None
+
+
 def check_objective(objective):
-    if objective not in range(len(OBJECTIVES)):
+    """The objective as an int, or InputError."""
+    number = _whole_number(objective)
+    if number not in range(len(OBJECTIVES)):
         raise InputError(f"OBJECTIVE must be one of 0..{len(OBJECTIVES) - 1} "
                          f"({', '.join(f'{i} = {name}' for i, name in enumerate(OBJECTIVES))}), "
-                         f"got {objective}")
+                         f"got {objective!r}")
+    return number
+
+
+def check_k(k):
+    """K as an int, or InputError."""
+    number = _whole_number(k)
+    if number is None or number < 0:
+        raise InputError(f"K must be a non-negative integer, got {k!r}")
+    return number
+
+
+def check_time_limit(time_limit):
+    """InputError unless TIME_LIMIT is a positive finite number of seconds."""
+    number = isinstance(time_limit, (int, float, np.integer, np.floating)) and not isinstance(
+        time_limit, (bool, np.bool_))
+    if not (number and math.isfinite(time_limit) and time_limit > 0):
+        raise InputError(f"TIME_LIMIT must be a positive number of seconds, got {time_limit!r}")
 
 
 def measure(tin, objective, hull_minima):

@@ -26,6 +26,11 @@ class PointSet:
         return len(self.z)
 
 
+#: Largest coordinate magnitude taken (2^1022, about 4.5e307): differences of coordinates stay
+#: finite, which every exact predicate relies on (real coordinates are below 1e8 anyway).
+MAX_COORDINATE = 2.0 ** 1022
+
+
 def prepare_points(xy, z, ids=None, duplicates=DUPLICATES_ERROR):
     """Validate points and merge duplicate xy positions by the chosen rule.
 
@@ -69,6 +74,12 @@ def prepare_points(xy, z, ids=None, duplicates=DUPLICATES_ERROR):
             f"{int(bad_xy.sum())} point(s) have NaN or infinite coordinates and {int(bad_z.sum())} "
             f"have a NaN or infinite z (first: feature id {int(ids[first])}); "
             "remove or fix them (e.g. filter the layer) and run again")
+    huge = (np.abs(xy) > MAX_COORDINATE).any(axis=1)
+    if huge.any():
+        raise InputError(
+            f"{int(huge.sum())} point(s) have a coordinate beyond +-{MAX_COORDINATE:g} (first: "
+            f"feature id {int(ids[int(np.flatnonzero(huge)[0])])}), where differences of "
+            "coordinates overflow; check the layer's coordinate reference system")
     if n < 3:
         raise InputError(f"the input has {n} point(s); a TIN needs at least 3")
     merged = 0

@@ -25,8 +25,9 @@ from .coupled_ilp import solve_coupled
 from .face_ilp import INFEASIBLE, solve_face
 from .measures import adjacent_pairs
 from .order_k import (COUPLED_OBJECTIVES, OBJECTIVE_AREA_RATIO, OBJECTIVE_CONVEX_EDGES,
-                      OBJECTIVE_LENGTH, OBJECTIVE_MAX_DEGREE, OBJECTIVE_MINIMA, check_objective,
-                      check_optimized_value, measure, vertex_rank)
+                      OBJECTIVE_LENGTH, OBJECTIVE_MAX_DEGREE, OBJECTIVE_MINIMA, check_k,
+                      check_objective, check_optimized_value, check_time_limit, measure,
+                      vertex_rank)
 from .points import PointSet
 from .tin import Tin, _call_native
 
@@ -199,16 +200,13 @@ def polygon_tin(polygon, k=2, objective=OBJECTIVE_MINIMA, boundary_minima=False,
     1
     """
     start = time.monotonic()
-    k = int(k)
-    if k < 0:
-        raise InputError(f"K must be a non-negative integer, got {k}")
-    check_objective(objective)
+    k = check_k(k)
+    objective = check_objective(objective)
     # Objectives 5-7: dynamic programs (Theorems 2 and 4) on a polygon without points inside or
     # holes, else one integer program over the whole polygon.
     coupled = objective in COUPLED_OBJECTIVES
     by_program = coupled and (polygon.num_rings > 1 or len(polygon.z) > polygon.num_boundary)
-    if not time_limit or time_limit <= 0:
-        raise InputError(f"TIME_LIMIT must be positive, got {time_limit}")
+    check_time_limit(time_limit)
     rank = vertex_rank(polygon.z)
 
     def native_progress(fraction):
@@ -216,7 +214,8 @@ def polygon_tin(polygon, k=2, objective=OBJECTIVE_MINIMA, boundary_minima=False,
             progress(0.9 * fraction)
 
     result = _call_native(
-        lambda xy, p, c: _native.polygon_orderk(xy, polygon.boundary, rank, k, objective,
+        lambda xy, p, c: _native.polygon_orderk(xy, polygon.boundary, rank, native_k(polygon, k),
+                                                objective,
                                                 bool(boundary_minima), p, c, polygon.z),
         polygon.xy, progress=native_progress, is_canceled=is_canceled)
     _check_canceled(is_canceled)
@@ -277,12 +276,19 @@ def polygon_tin(polygon, k=2, objective=OBJECTIVE_MINIMA, boundary_minima=False,
     return tin
 
 
+def native_k(polygon, k):
+    """K capped at n - 3: a circumcircle holds no more points (the native structures grow with
+    K)."""
+    return min(k, max(len(polygon.xy) - 3, 0))
+
+
 def has_triangulation(polygon, k, time_limit=60.0, is_canceled=None):
     """Whether the polygon has an order-k triangulation (True/False; None when an integer
     program could not decide within ``time_limit``)."""
     rank = vertex_rank(polygon.z)
     result = _call_native(
-        lambda xy, p, c: _native.polygon_orderk(xy, polygon.boundary, rank, int(k),
+        lambda xy, p, c: _native.polygon_orderk(xy, polygon.boundary, rank,
+                                                native_k(polygon, check_k(k)),
                                                 OBJECTIVE_LENGTH, False, p, c),
         polygon.xy, is_canceled=is_canceled)
     if result["infeasible"]:
