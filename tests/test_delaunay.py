@@ -457,6 +457,14 @@ def test_non_finite(where, value):
             _native.delaunay(xy, None, None)
 
 
+def test_coordinates_whose_differences_overflow_are_refused():
+    xy = np.random.default_rng(1).random((10, 2)) * 2.0 ** 1022
+    core.delaunay(xy, z=np.zeros(10))  # the largest taken: differences stay finite
+    xy[3, 1] = -np.nextafter(2.0 ** 1022, np.inf)
+    with pytest.raises(core.InputError, match="feature id 3"):
+        core.prepare_points(xy, np.zeros(10))
+
+
 def test_duplicates_rejected_with_count():
     rng = np.random.default_rng(5)
     xy = rng.random((20, 2))

@@ -193,6 +193,17 @@ def test_an_unfinished_integer_program_never_beats_the_fallback_down(monkeypatch
     assert any("kept its Delaunay triangles" in n for n in notes)
 
 
+def test_subnormal_coordinates_through_the_integer_program():
+    # A circle with its centre at K = 1 leaves a face to the integer program; scaled to 1e-310
+    # its lengths are subnormal, and the program's scaling must stay finite.
+    xy = ko.cocircular_points(12, centre=True)
+    z = np.arange(len(xy), dtype=float)
+    unit = orderk(xy, z, k=1, objective=OBJECTIVE_LENGTH)
+    tiny = orderk(xy * 1e-310, z, k=1, objective=OBJECTIVE_LENGTH)
+    assert unit.report.exact_fallback_faces >= 1 and tiny.optimal
+    assert tiny.report.value == pytest.approx(unit.report.value * 1e-310, rel=1e-9)
+
+
 def test_parameters_are_checked():
     xy, z = [[0, 0], [1, 0], [1, 1], [0, 1], [0.3, 0.6]], np.arange(5.0)
     for bad in (dict(k=2.7), dict(k=-1), dict(k="2"), dict(objective=1.5), dict(objective=8),
