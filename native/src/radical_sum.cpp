@@ -39,43 +39,60 @@ void make_term(const Point* p, std::int32_t s, std::int32_t t, int sign, Term& o
               es == 0 && std::isfinite(sq) && (sq == 0 || sq > 1e-290);
 }
 
-// Sign of sum_c coef[c] * sqrt(rep[c]) (some coef nonzero, reps pairwise independent): interval
-// evaluation with directed rounding at doubling precision.
-int sign_of_radicals(const std::vector<mpq_class>& coef, const std::vector<mpq_class>& rep) {
-  for (mpfr_prec_t prec = 128;; prec *= 2) {
-    mpfr_t lo, hi, slo, shi, clo, chi, t;
-    for (mpfr_ptr x : {lo, hi, slo, shi, clo, chi, t}) mpfr_init2(x, prec);
-    mpfr_set_zero(lo, 1);
-    mpfr_set_zero(hi, 1);
-    for (std::size_t c = 0; c < coef.size(); ++c) {
-      int sc = sgn(coef[c]);
-      if (sc == 0) continue;
-      mpfr_set_q(slo, rep[c].get_mpq_t(), MPFR_RNDD);
-      mpfr_sqrt(slo, slo, MPFR_RNDD);
-      mpfr_set_q(shi, rep[c].get_mpq_t(), MPFR_RNDU);
-      mpfr_sqrt(shi, shi, MPFR_RNDU);
-      mpfr_set_q(clo, coef[c].get_mpq_t(), MPFR_RNDD);
-      mpfr_set_q(chi, coef[c].get_mpq_t(), MPFR_RNDU);
-      // [clo, chi] * [slo, shi] with slo > 0.
-      mpfr_mul(t, clo, sc > 0 ? slo : shi, MPFR_RNDD);
-      mpfr_add(lo, lo, t, MPFR_RNDD);
-      mpfr_mul(t, chi, sc > 0 ? shi : slo, MPFR_RNDU);
-      mpfr_add(hi, hi, t, MPFR_RNDU);
-    }
-    int result = mpfr_sgn(lo) > 0 ? 1 : (mpfr_sgn(hi) < 0 ? -1 : 0);
-    for (mpfr_ptr x : {lo, hi, slo, shi, clo, chi, t}) mpfr_clear(x);
-    if (result != 0) return result;
+// Sign of sum_c coef[c] * sqrt(rep[c]) (rep[c] > 0) by interval evaluation with directed
+// rounding at `prec` bits; 0 when the interval holds 0.
+int interval_sign(const std::vector<mpq_class>& coef, const std::vector<mpq_class>& rep,
+                  mpfr_prec_t prec) {
+  mpfr_t lo, hi, slo, shi, clo, chi, t;
+  for (mpfr_ptr x : {lo, hi, slo, shi, clo, chi, t}) mpfr_init2(x, prec);
+  mpfr_set_zero(lo, 1);
+  mpfr_set_zero(hi, 1);
+  for (std::size_t c = 0; c < coef.size(); ++c) {
+    int sc = sgn(coef[c]);
+    if (sc == 0) continue;
+    mpfr_set_q(slo, rep[c].get_mpq_t(), MPFR_RNDD);
+    mpfr_sqrt(slo, slo, MPFR_RNDD);
+    mpfr_set_q(shi, rep[c].get_mpq_t(), MPFR_RNDU);
+    mpfr_sqrt(shi, shi, MPFR_RNDU);
+    mpfr_set_q(clo, coef[c].get_mpq_t(), MPFR_RNDD);
+    mpfr_set_q(chi, coef[c].get_mpq_t(), MPFR_RNDU);
+    // [clo, chi] * [slo, shi] with slo > 0.
+    mpfr_mul(t, clo, sc > 0 ? slo : shi, MPFR_RNDD);
+    mpfr_add(lo, lo, t, MPFR_RNDD);
+    mpfr_mul(t, chi, sc > 0 ? shi : slo, MPFR_RNDU);
+    mpfr_add(hi, hi, t, MPFR_RNDU);
   }
+  int result = mpfr_sgn(lo) > 0 ? 1 : (mpfr_sgn(hi) < 0 ? -1 : 0);
+  for (mpfr_ptr x : {lo, hi, slo, shi, clo, chi, t}) mpfr_clear(x);
+  return result;
+}
+
+// The same when the sum is known to be nonzero (reps pairwise independent, some coef nonzero):
+// at doubling precision until the interval excludes 0.
+int sign_of_radicals(const std::vector<mpq_class>& coef, const std::vector<mpq_class>& rep) {
+  for (mpfr_prec_t prec = 128;; prec *= 2)
+    if (int result = interval_sign(coef, rep, prec)) return result;
 }
 
 int exact_sign(const Point* p, const std::vector<Term>& terms) {
-  std::vector<mpq_class> rep, coef;
-  mpq_class dx, dy, sq, ratio;
-  mpz_class rn, rd;
+  // The exact squared lengths; first an interval evaluation of the sum as it stands, which
+  // decides every sum that is not (nearly) zero without the grouping below (quadratic in the
+  // number of terms: pairwise perfect-square tests).
+  std::vector<mpq_class> squares, signs;
+  mpq_class dx, dy;
   for (const Term& e : terms) {
     dx = mpq_class(p[e.t].x) - mpq_class(p[e.s].x);
     dy = mpq_class(p[e.t].y) - mpq_class(p[e.s].y);
-    sq = dx * dx + dy * dy;
+    squares.push_back(dx * dx + dy * dy);
+    signs.emplace_back(sgn(squares.back()) == 0 ? 0 : e.sign);
+  }
+  if (int result = interval_sign(signs, squares, 128)) return result;
+  std::vector<mpq_class> rep, coef;
+  mpq_class ratio;
+  mpz_class rn, rd;
+  for (std::size_t k = 0; k < terms.size(); ++k) {
+    const Term& e = terms[k];
+    const mpq_class& sq = squares[k];
     if (sgn(sq) == 0) continue;
     bool placed = false;
     for (std::size_t c = 0; c < rep.size() && !placed; ++c) {
