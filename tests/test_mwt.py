@@ -214,6 +214,14 @@ def test_cancel_stops():
         core.mwt(xy, is_canceled=is_canceled)
 
 
+def test_parameters_are_checked():
+    xy = np.random.default_rng(3).random((20, 2))
+    for bad in (dict(threads=-1), dict(threads=1.5), dict(time_limit=float("nan")),
+                dict(time_limit=0), dict(time_limit="60")):
+        with pytest.raises(InputError):
+            core.mwt(xy, **bad)
+
+
 def test_integer_program_faces_give_the_same_weight():
     # max_face_runs = 0 sends every face with components inside to the integer program.
     xy = np.loadtxt(os.path.join(MWT_DATA, "circle_center_24.txt"), ndmin=2)

@@ -16,6 +16,7 @@ from . import _native
 from .errors import CanceledError, InputError
 from .face_ilp import solve_length_face
 from .measures import exact_sum
+from .parameters import check_time_limit, whole_number
 from .points import PointSet, prepare_points
 from .tin import Tin, _call_native
 
@@ -79,10 +80,9 @@ def mwt(points, z=None, lmt_plus=True, threads=0, time_limit=600.0, progress=Non
     if not isinstance(points, PointSet):
         xy = np.asarray(points, dtype=np.float64)
         points = prepare_points(xy, np.zeros(len(xy)) if z is None else z)
-    if threads < 0:
-        raise InputError(f"THREADS must be 0 (all cores) or more, got {threads}")
-    if time_limit <= 0:
-        raise InputError(f"TIME_LIMIT must be positive, got {time_limit}")
+    if whole_number(threads) is None or threads < 0:
+        raise InputError(f"THREADS must be 0 (all cores) or more, got {threads!r}")
+    check_time_limit(time_limit)
     log = log or (lambda message: None)
 
     def native_progress(fraction):

@@ -16,6 +16,7 @@ from .errors import CanceledError, InputError
 from .face_ilp import solve_face
 from .measures import (convex_edge_count, edge_lengths, edges_from_triangles, exact_sum,
                        largest_area_ratio, local_minima)
+from .parameters import check_k, check_time_limit, whole_number
 from .points import PointSet, prepare_points
 from .tin import Tin, _call_native
 
@@ -346,38 +347,14 @@ def _triangle_keys(triangles, n):
     return np.array([f"{a},{b},{c}" for a, b, c in t.tolist()])
 
 
-def _whole_number(value):
-    """``value`` as an int when it is a whole number (not a bool), else None."""
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer,
-                                                                    np.floating)):
-        return None
-    return int(value) if math.isfinite(value) and float(value).is_integer() else None
-
-
 def check_objective(objective):
     """The objective as an int, or InputError."""
-    number = _whole_number(objective)
+    number = whole_number(objective)
     if number not in range(len(OBJECTIVES)):
         raise InputError(f"OBJECTIVE must be one of 0..{len(OBJECTIVES) - 1} "
                          f"({', '.join(f'{i} = {name}' for i, name in enumerate(OBJECTIVES))}), "
                          f"got {objective!r}")
     return number
-
-
-def check_k(k):
-    """K as an int, or InputError."""
-    number = _whole_number(k)
-    if number is None or number < 0:
-        raise InputError(f"K must be a non-negative integer, got {k!r}")
-    return number
-
-
-def check_time_limit(time_limit):
-    """InputError unless TIME_LIMIT is a positive finite number of seconds."""
-    number = isinstance(time_limit, (int, float, np.integer, np.floating)) and not isinstance(
-        time_limit, (bool, np.bool_))
-    if not (number and math.isfinite(time_limit) and time_limit > 0):
-        raise InputError(f"TIME_LIMIT must be a positive number of seconds, got {time_limit!r}")
 
 
 def measure(tin, objective, hull_minima):

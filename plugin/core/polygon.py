@@ -25,9 +25,9 @@ from .coupled_ilp import solve_coupled
 from .face_ilp import INFEASIBLE, solve_face
 from .measures import adjacent_pairs
 from .order_k import (COUPLED_OBJECTIVES, OBJECTIVE_AREA_RATIO, OBJECTIVE_CONVEX_EDGES,
-                      OBJECTIVE_LENGTH, OBJECTIVE_MAX_DEGREE, OBJECTIVE_MINIMA, check_k,
-                      check_objective, check_optimized_value, check_time_limit, measure,
-                      vertex_rank)
+                      OBJECTIVE_LENGTH, OBJECTIVE_MAX_DEGREE, OBJECTIVE_MINIMA, check_objective,
+                      check_optimized_value, measure, vertex_rank)
+from .parameters import check_k, check_time_limit
 from .points import PointSet
 from .tin import Tin, _call_native
 

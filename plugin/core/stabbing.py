@@ -26,6 +26,7 @@ import numpy as np
 from . import _native
 from .errors import CanceledError, InputError
 from .measures import exact_sum
+from .parameters import check_k, check_time_limit
 from .points import PointSet
 from .reduced_edges import reduced_edges
 from .stabbing_ilp import solve
@@ -76,11 +77,8 @@ def minstabbing(points, method=METHOD_AUTO, k=-1, time_limit=60.0, log=None, pro
         raise InputError("points must be a PointSet (see core.prepare_points)")
     if method not in METHODS:
         raise InputError(f"method must be one of {METHODS}, got {method!r}")
-    k = int(k)
-    if k < -1:
-        raise InputError(f"K must be -1 (unrestricted) or >= 0, got {k}")
-    if not time_limit > 0:
-        raise InputError(f"TIME_LIMIT must be positive, got {time_limit}")
+    k = check_k(k, smallest=-1)
+    check_time_limit(time_limit)
     say = log or (lambda message: None)
     start_time = time.monotonic()
     n = len(points)
