@@ -31,10 +31,10 @@ dynamic programming over their remaining edges, with sums of lengths compared ex
 floating point cannot decide; a face with points or pieces inside is closed by enumerating the
 edge that connects them, and, beyond that, by an exact integer program (HiGHS).</p>
 <h3>Parameters</h3>
-<p><b>LMT_PLUS</b> (default true): also run the improved LMT-skeleton of Aichholzer et al. on the
-edges the plain one leaves, when the plain one leaves a face with points or pieces inside (it can
-make such faces simple). When every face is already simple, the dynamic programs close them all
-and LMT+ is skipped: around empty regions with many points on their border (water in LiDAR data,
+<p><b>LMT_PLUS</b> (default true): where the plain LMT-skeleton leaves a face with points or pieces
+inside, also run the improved LMT-skeleton of Aichholzer et al. on the edges left (it can make
+such faces simple). When every face is already simple, the dynamic programs close them all and
+LMT+ is skipped: around empty regions with many points on their border (water in LiDAR data,
 scan-line gaps) it would be the slowest stage. The optimum is the same either way.<br>
 <b>THREADS</b> (default 0 = all cores): threads for the diamond filter, the half-edge sort, the
 LMT and LMT+ loops, the crossing tests and the faces (the result does not depend on the
