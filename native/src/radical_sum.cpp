@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 
 namespace optimaltin {
 
@@ -141,6 +142,29 @@ void cancel(std::vector<Term>& terms, Same same) {
   terms.resize(out);
 }
 
+int wide_sign(const Point* p, const std::vector<Term>& terms) {
+  using Wide = long double;
+  using Limits = std::numeric_limits<Wide>;
+  if constexpr (Limits::digits < 64 || Limits::max_exponent < 4 * 1024 ||
+                Limits::min_exponent > -4 * 1100) {
+    return 0;  // not wider than double here
+  } else {
+    Wide sum = 0, abs_sum = 0;
+    for (const Term& e : terms) {
+      const Wide dx = static_cast<Wide>(p[e.t].x) - p[e.s].x;
+      const Wide dy = static_cast<Wide>(p[e.t].y) - p[e.s].y;
+      const Wide len = std::sqrt(dx * dx + dy * dy);
+      sum += e.sign > 0 ? len : -len;
+      abs_sum += len;
+    }
+    const Wide u = std::ldexp(Wide{1}, -Limits::digits);
+    const Wide bound = (5 + static_cast<Wide>(terms.size())) * u * abs_sum * (1 + 0x1p-40L);
+    if (sum > bound) return 1;
+    if (-sum > bound) return -1;
+    return 0;
+  }
+}
+
 }  // namespace
 
 int compare_total_length(const Point* points, const std::vector<MwtEdge>& a,
@@ -183,7 +207,12 @@ int compare_total_length(const Point* points, const std::vector<MwtEdge>& a,
     if (sum > bound) return 1;
     if (-sum > bound) return -1;
   }
-  // 3. Exact.
+  // 3. The same in long double where it is wider (x87: 64-bit significand, 15-bit exponent):
+  // the squares of differences of doubles neither over- nor underflow there, and the bound's
+  // derivation is the one above with u = 2^-64. It decides differences down to about k 1e-19
+  // of the total, which is what symmetric inputs (regular polygons) produce.
+  if (int sign = wide_sign(points, terms)) return sign;
+  // 4. Exact.
   return exact_sign(points, terms);
 }
 

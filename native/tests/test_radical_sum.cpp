@@ -113,6 +113,33 @@ TEST(RadicalSum, NearTiesBelowDoubleResolution) {
   EXPECT_EQ(reference_sign(p, {x, w}, {z, w}), -1);
 }
 
+// Near-ties across the zones of the floating filters (doubles, then long double, then exact):
+// sqrt(X^2 + a^2) + sqrt(X^2 + b^2) - sqrt(X^2 + c^2) - sqrt(X^2 + d^2) with a^2 + b^2 = c^2 + d^2
+// is about (c^4 + d^4 - a^4 - b^4) / (8 X^3), from 1e-8 to 1e-30 of the total as X grows.
+TEST(RadicalSum, NearTiesAcrossTheFilters) {
+  const int quads[][4] = {{0, 5, 3, 4}, {1, 7, 5, 5}, {1, 8, 4, 7}, {2, 9, 6, 7}, {0, 25, 7, 24},
+                          {5, 5, 1, 7}, {3, 11, 7, 9}};
+  std::mt19937_64 rng(99);
+  std::uniform_real_distribution<double> exponent(2.0, 9.0), origin(-1e3, 1e3);
+  int checked = 0;
+  for (int round = 0; round < 4000; ++round) {
+    const int* q = quads[round % 7];
+    const double X = std::round(std::pow(10.0, exponent(rng)));
+    Builder b;
+    std::vector<MwtEdge> lhs, rhs;
+    for (int i = 0; i < 4; ++i) {
+      MwtEdge e = b.add(std::round(origin(rng)), std::round(origin(rng)), X, q[i]);
+      (i < 2 ? lhs : rhs).push_back(e);
+    }
+    const int expected = reference_sign(b.p, lhs, rhs);
+    if (expected == 2) continue;  // below 2^-3000: not a case for this test
+    ASSERT_EQ(compare(b, lhs, rhs), expected) << "X = " << X << " quad " << round % 7;
+    ASSERT_EQ(compare(b, rhs, lhs), -expected);
+    ++checked;
+  }
+  EXPECT_GT(checked, 3900);
+}
+
 TEST(RadicalSum, RandomAgainstMpfr) {
   std::mt19937_64 rng(12345);
   std::uniform_real_distribution<double> coord(-1000.0, 1000.0);
