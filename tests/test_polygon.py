@@ -403,3 +403,34 @@ def test_area_ratio_with_equal_areas_matches_enumeration():
             least = min(_exact_pair_measures(xy, z, t)[1] for t in all_t)
             tin = core.polygon_tin(polygon, k=k, objective=6)
             assert _exact_pair_measures(polygon.xy, polygon.z, tin.triangles)[1] == least
+
+
+def test_bottleneck_faces_have_no_tiling_of_lower_rank():
+    # HiGHS called a min-max optimum of rank 74 proven on this face, where a tiling of rank 73
+    # exists (smallest largest area, K = 4): the face's integer program checks for lower ranks.
+    outer = [[-0.5616335521900289, 0.5903809235108458], [-0.6820108049317662, -0.016473687995600284],
+             [0.01699731980865049, -0.8206652542918501], [0.72680315153165, 0.08432010916050516],
+             [0.4514834770018901, 0.5039511762264708]]
+    inner = [[-0.4255645914925965, -0.2811682891294264], [0.22251526012003975, -0.14989517256110063],
+             [-0.26709876451857745, -0.0187370070032562], [0.6083821963050703, -0.010806082012885798],
+             [-0.09506302013058465, 0.07571482974600408], [0.2859727043349163, 0.2510512679783258],
+             [-0.2305738414075016, -0.012461876447805276], [-0.5489350125393704, 0.14413895466177795],
+             [0.11297702483252137, 0.480381491196204]]
+    p = core.prepare_polygon(outer, [], inner)
+    expected, _ = po.enumerate_polygon_optimum(p.xy[:5], [], p.xy[5:], p.z, 4, "max_area",
+                                               max_n=14)
+    tin = core.polygon_tin(p, k=4, objective=3, smallest=False)
+    assert tin.optimal and tin.report.value == expected
+
+
+def test_sliver_angles_do_not_fail_the_value_check():
+    # Points of a 0.05 grid are nearly collinear in binary: smallest angles of about 1e-15
+    # degrees, whose two floating-point computations differ by their rounding.
+    outer = [[-0.2, -0.9], [-0.1, -0.8], [0.8, -0.6], [0.4, 0.3], [-0.1, 0.6]]
+    holes = [[[-0.05, 0.15], [0.1, 0.05], [0.25, 0.2], [0.0, 0.3], [0.0, 0.25]]]
+    inner = [[-0.15, -0.75], [-0.1, -0.65], [-0.1, -0.05], [-0.0, -0.65], [0.25, -0.45],
+             [0.3, 0.0], [0.35, -0.7], [0.35, -0.35], [0.5, -0.65]]
+    p = core.prepare_polygon(outer, holes, inner)
+    for k in (1, 2):
+        tin = core.polygon_tin(p, k=k, objective=2, smallest=False)
+        assert tin.optimal and 0 <= tin.report.value < 1e-9

@@ -127,6 +127,10 @@ def solve_face(xy, rank, face, objective, time_limit):
         value = math.fsum(lengths[used])
     elif objective >= 2:
         value = int(costs[chosen].max())  # the rank; exact whatever the solver's tolerance
+        if res.status == 0:
+            chosen, value, proven = _no_lower_rank(system, costs, chosen, value, m,
+                                                   start + time_limit)
+            res.status = 0 if proven else 1
     else:
         lowered = np.zeros(len(rank), dtype=bool)
         lowered[high[used]] = True
@@ -136,6 +140,29 @@ def solve_face(xy, rank, face, objective, time_limit):
                f"stopped at the time limit {time_limit:g} s ({res.message}); best solution found "
                "kept, optimality not proven")
     return tri[chosen], value, optimal, message
+
+
+def _no_lower_rank(system, costs, chosen, value, m, deadline):
+    """Bottleneck faces: HiGHS's optimum of the min-max program, checked by asking for a tiling
+    of the triangles of rank below it, until there is none (HiGHS was seen to call a min-max
+    optimum proven with a tiling of lower rank available). Returns ``(chosen, value, proven)``,
+    ``proven`` false when time ran out before HiGHS found none."""
+    while value > 0:
+        remaining = deadline - time.monotonic()
+        if remaining <= 0:
+            return chosen, value, False
+        upper = (costs < value).astype(float)
+        res = milp(np.zeros(m), constraints=[system.constraint(m)], integrality=np.ones(m),
+                   bounds=Bounds(np.zeros(m), upper),
+                   options={"time_limit": remaining, "presolve": False})
+        if res.status == 2:
+            break
+        if res.x is None:
+            return chosen, value, False
+        lower = _checked_binary(res.x)
+        system.verify(lower)
+        chosen, value = lower, int(costs[lower].max())
+    return chosen, value, True
 
 
 def _scaled(lengths, is_fixed):

@@ -183,7 +183,7 @@ def orderk(points, z=None, k=2, objective=OBJECTIVE_MINIMA, hull_minima=False, t
     report.value = measure(tin, objective, hull_minima)
     report.delaunay_value = measure(delaunay, objective, hull_minima)
     if all(v is not None for v in face_values):
-        check_optimized_value(report.value, result, face_values, objective)
+        check_optimized_value(report.value, result, face_values, objective, points.xy)
     tin.report = report
     tin.delaunay_local_min = delaunay.local_min_with_hull if hull_minima else delaunay.local_min
     report.delaunay_local_minima = int(tin.delaunay_local_min.sum())
@@ -379,18 +379,21 @@ def measure(tin, objective, hull_minima):
     return float(mask.sum())
 
 
-def check_optimized_value(value, result, face_values, objective):
+def check_optimized_value(value, result, face_values, objective, xy):
     """The value recomputed from the triangles must be the one the dynamic programs and the
     integer programs optimized (for the bottleneck objectives: the measure of the largest
-    rank)."""
+    rank). The measures are floating point, computed two ways: slivers' angles and areas can
+    differ by their rounding, about 1e-16 of the extent's scale, which is allowed for."""
     if objective >= OBJECTIVE_MIN_ANGLE:
         dp_value = float(result["rank_measure"][int(max([result["dp_value"], *face_values]))])
     else:
         dp_value = result["dp_value"] + sum(face_values)
+    extent = float(np.ptp(xy, axis=0).max()) if len(xy) else 0.0
+    slack = {OBJECTIVE_MIN_ANGLE: 1e-9, OBJECTIVE_MAX_AREA: 1e-12 * extent * extent}
     if objective == OBJECTIVE_MINIMA:
         same = value == dp_value
     else:
-        same = math.isclose(value, dp_value, rel_tol=1e-9)
+        same = math.isclose(value, dp_value, rel_tol=1e-9, abs_tol=slack.get(objective, 0.0))
     if not same:
         raise RuntimeError(f"internal error: the optimized value {dp_value} differs from the "
                            f"value of the result {value}")

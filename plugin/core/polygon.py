@@ -268,7 +268,7 @@ def polygon_tin(polygon, k=2, objective=OBJECTIVE_MINIMA, boundary_minima=False,
     tin.on_hull = polygon.on_boundary
     report.value = measure(tin, objective, boundary_minima)
     if not coupled:
-        check_optimized_value(report.value, result, face_values, objective)
+        check_optimized_value(report.value, result, face_values, objective, polygon.xy)
     elif not by_program:
         _check_coupled_value(tin, report.value, objective, result)
     tin.report = report
