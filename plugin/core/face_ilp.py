@@ -123,22 +123,24 @@ def solve_face(xy, rank, face, objective, time_limit):
     used = np.zeros(ne, dtype=bool)
     used[edge[chosen[owner]]] = True
     used &= ~is_fixed
-    if objective == 1:
-        value = math.fsum(lengths[used])
-    elif objective >= 2:
-        value = int(costs[chosen].max())  # the rank; exact whatever the solver's tolerance
-        if res.status == 0:
-            chosen, value, proven = _no_lower_rank(system, costs, chosen, value, m,
-                                                   start + time_limit)
-            res.status = 0 if proven else 1
-    else:
-        lowered = np.zeros(len(rank), dtype=bool)
-        lowered[high[used]] = True
-        value = int(np.count_nonzero(~lowered[tokens]))
     optimal = res.status == 0
     message = (f"solved to proven optimality in {seconds:.2f} s" if optimal else
                f"stopped at the time limit {time_limit:g} s ({res.message}); best solution found "
                "kept, optimality not proven")
+    if objective == 1:
+        value = math.fsum(lengths[used])
+    elif objective >= 2:
+        value = int(costs[chosen].max())  # the rank; exact whatever the solver's tolerance
+        if optimal:
+            chosen, value, optimal = _no_lower_rank(system, costs, chosen, value, m,
+                                                    start + time_limit)
+            if not optimal:
+                message = (f"no tiling of lower rank ruled out within the time limit "
+                           f"{time_limit:g} s; best solution found kept, optimality not proven")
+    else:
+        lowered = np.zeros(len(rank), dtype=bool)
+        lowered[high[used]] = True
+        value = int(np.count_nonzero(~lowered[tokens]))
     return tri[chosen], value, optimal, message
 
 

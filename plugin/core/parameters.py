@@ -6,14 +6,21 @@ import numpy as np
 
 from .errors import InputError
 
-_NUMBERS = (int, float, np.integer, np.floating)
+def _finite_number(value):
+    """Whether ``value`` is a finite int or float of any numeric type (not a bool)."""
+    if isinstance(value, (bool, np.bool_)):
+        return False
+    return isinstance(value, (int, np.integer)) or (isinstance(value, (float, np.floating))
+                                                   and math.isfinite(value))
 
 
 def whole_number(value):
     """``value`` as an int when it is a finite whole number (not a bool), else None."""
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, _NUMBERS):
+    if not _finite_number(value):
         return None
-    return int(value) if math.isfinite(value) and float(value).is_integer() else None
+    if isinstance(value, (int, np.integer)):
+        return int(value)  # exact, however large
+    return int(value) if float(value).is_integer() else None
 
 
 def check_k(k, smallest=0):
@@ -27,6 +34,5 @@ def check_k(k, smallest=0):
 
 def check_time_limit(time_limit):
     """InputError unless TIME_LIMIT is a positive finite number of seconds."""
-    number = isinstance(time_limit, _NUMBERS) and not isinstance(time_limit, (bool, np.bool_))
-    if not (number and math.isfinite(time_limit) and time_limit > 0):
+    if not (_finite_number(time_limit) and time_limit > 0):
         raise InputError(f"TIME_LIMIT must be a positive number of seconds, got {time_limit!r}")
