@@ -659,10 +659,14 @@ std::vector<MwtEdge> diamond_edges(const Point* points, std::size_t n, Progress*
     std::uint64_t sum = 0, sum2 = 0, full = 0, verified = 0, verified_tree = 0, verified_queue = 0;
     std::size_t vmin = std::numeric_limits<std::size_t>::max(), vmax = 0;
   };
-  constexpr std::size_t kChunk = 512;
-  const std::size_t num_chunks = (n + kChunk - 1) / kChunk;
-  unsigned nt = std::max(1u, threads);
-  nt = static_cast<unsigned>(std::min<std::size_t>(nt, std::max<std::size_t>(1, num_chunks)));
+  // Chunks of at most 512 sources, at least 16 per thread on smaller inputs (their searches
+  // differ in cost: near the hull they cover less), never below 16 sources.
+  const unsigned nt_wanted = std::max(1u, threads);
+  const std::size_t chunk =
+      std::clamp<std::size_t>(n / (16 * std::size_t{nt_wanted}), 16, 512);
+  const std::size_t num_chunks = (n + chunk - 1) / chunk;
+  const unsigned nt =
+      static_cast<unsigned>(std::min<std::size_t>(nt_wanted, std::max<std::size_t>(1, num_chunks)));
   std::vector<Worker> workers(nt);
   std::atomic<std::size_t> next_chunk{0};
   run_on_threads(nt, [&](unsigned w, const std::atomic<bool>& stop) {
@@ -672,8 +676,8 @@ std::vector<MwtEdge> diamond_edges(const Point* points, std::size_t n, Progress*
       if (stop.load(std::memory_order_relaxed)) return;
       const std::size_t c = next_chunk.fetch_add(1, std::memory_order_relaxed);
       if (c >= num_chunks) return;
-      const std::size_t end = std::min(n, (c + 1) * kChunk);
-      for (std::size_t s = c * kChunk; s < end; ++s) {
+      const std::size_t end = std::min(n, (c + 1) * chunk);
+      for (std::size_t s = c * chunk; s < end; ++s) {
         search.run(static_cast<std::int32_t>(s), me.out);
         const std::uint64_t v = search.visited;
         me.sum += v;

@@ -563,9 +563,11 @@ TEST(MwtDiamond, ThreadsGiveTheSameResult) {
     double cx = u(rng), cy = u(rng);
     for (int i = 0; i < 300; ++i) clustered.push_back({cx + g(rng), cy + g(rng)});
   }
+  // Small inputs run on the threads too (chunks of 16 sources).
   std::vector<std::vector<Point>> inputs = {hilbert_sorted(uniform(8000, 29)),
                                             hilbert_sorted(dedup(clustered)),
-                                            hilbert_sorted(grid(70, 90))};
+                                            hilbert_sorted(grid(70, 90)),
+                                            hilbert_sorted(uniform(300, 31))};
   for (const auto& p : inputs) {
     DiamondStats s1;
     std::vector<MwtEdge> e1 = diamond_edges(p.data(), p.size(), nullptr, &s1, 1);
