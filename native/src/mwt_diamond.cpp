@@ -432,6 +432,14 @@ class SourceSearch {
     std::uint32_t node;
   };
   static constexpr double kTie = 1e-13;
+  // The local test's side and angle at s from pseudo-angles. For usable vectors, pa(t), pa(p)
+  // are within 5u of the truth and the turned pa(t -+ alpha') within 16u (the turn and its
+  // evaluation, see kMargin); the differences and their wrap by 4 (values < 4) add <= 4u each.
+  // So a computed difference d from t's direction with kTie < d < width - 1e-12 certainly means
+  // 0 < angle < alpha' at s on that side (pa is strictly monotone in the angle), and d > width
+  // + 1e-12 certainly means angle > alpha' there, for p and (N being in pa order) every point
+  // after it. Between the margins, the exact tests decide.
+  static constexpr double kAngleWidthMargin = 1e-12;
   static constexpr double kTieFactor = 1.0 + 1e-14;
   static constexpr std::size_t kMaxPruned = 256;
 
@@ -525,31 +533,42 @@ class SourceSearch {
     const Point& pt = pts_[t];
     bool left = false, right = false, complete = true;
     const std::size_t m = near_.size();
-    const double a = near_.at(pos).pa;
-    NearSet::Pos q = pos;
-    for (std::size_t k = 1; k < m; ++k) {
-      q = near_.next(q);
-      double d = near_.pa(q) - a;
-      if (d < 0) d += 4.0;
-      if (d > kWindow || (left && d > kTie)) break;
-      if (k > kScan) {
-        complete = false;
-        break;
-      }
-      if (look(ps, pt, near_.at(q).idx, left, right)) return false;
+    const Near& nt = near_.at(pos);
+    const double a = nt.pa;
+    // The pseudo-angle widths of the triangles at s: from t's direction to it turned by
+    // +-alpha' (see kAngleWidthMargin). Without them, the fixed window and full tests.
+    double width_left = kWindow, width_right = kWindow;
+    bool widths = nt.usable && !any_unusable_;
+    if (widths) {
+      width_left = nt.turned_ccw - a, width_right = a - nt.turned_cw;
+      if (width_left < 0) width_left += 4.0;
+      if (width_right < 0) width_right += 4.0;
     }
-    q = pos;
-    for (std::size_t k = 1; k < m; ++k) {
-      q = near_.prev(q);
-      double d = a - near_.pa(q);
-      if (d < 0) d += 4.0;
-      if (d > kWindow || (right && d > kTie)) break;
-      if (k > kScan) {
-        complete = false;
-        break;
+    // Scans one side (+1: counter-clockwise from t); false when a point lies between s and t.
+    auto scan = [&](int side) {
+      const double width = side > 0 ? width_left : width_right;
+      const bool& found = side > 0 ? left : right;
+      NearSet::Pos q = pos;
+      for (std::size_t k = 1; k < m; ++k) {
+        q = side > 0 ? near_.next(q) : near_.prev(q);
+        double d = side > 0 ? near_.pa(q) - a : a - near_.pa(q);
+        if (d < 0) d += 4.0;
+        if (d > width + (widths ? kAngleWidthMargin : 0.0) || (found && d > kTie)) break;
+        if (k > kScan) {
+          complete = false;
+          break;
+        }
+        const std::int32_t p = near_.at(q).idx;
+        if (widths && d > kTie && d < width - kAngleWidthMargin) {
+          // Certainly on this side, at an angle below alpha' at s: only the angle at t is open.
+          if (!found) (side > 0 ? left : right) = angle_sign(pt, ps, pts_[p], -side) > 0;
+        } else if (look(ps, pt, p, left, right)) {
+          return false;
+        }
       }
-      if (look(ps, pt, near_.at(q).idx, left, right)) return false;
-    }
+      return true;
+    };
+    if (!scan(1) || !scan(-1)) return false;
     if (left && right) return false;
 
     ++verified;

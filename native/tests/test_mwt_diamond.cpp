@@ -554,6 +554,34 @@ TEST(MwtDiamond, NearTieOfDistancesInsideTheTriangle) {
   EXPECT_GE(found, 3);
 }
 
+TEST(MwtDiamond, BlockersAtTheTrianglesAngleAtTheSource) {
+  // s, t, a point r inside the right triangle of st and a point p left of st, nearer s than t,
+  // whose angle at s is alpha' (1 + eps): just outside the left triangle for eps > 0 (st passes),
+  // just inside for eps < 0, while its angle at t is well inside. The local test's pseudo-angle
+  // shortcut decides the angle at s only outside a margin around alpha'; every rotation, scale,
+  // offset and side must still agree with the brute force.
+  std::mt19937_64 rng(37);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const double alpha = std::atan(kDiamondTan);
+  int passed = 0;
+  for (int k = 0; k < 4000; ++k) {
+    const double eps = (k % 2 ? 1.0 : -1.0) * std::pow(10.0, -1.0 - (k / 2) % 14);
+    const double turn = 2 * M_PI * u(rng), scale = std::pow(10.0, 6 * u(rng) - 3);
+    const double rho = 0.2 + 0.4 * u(rng), side = k % 4 < 2 ? 1.0 : -1.0;
+    const Point s{1e3 * u(rng), 1e3 * u(rng)};
+    auto at = [&](double angle, double dist) {
+      return Point{s.x + scale * dist * std::cos(turn + angle),
+                   s.y + scale * dist * std::sin(turn + angle)};
+    };
+    const std::vector<Point> pts = {s, at(0.0, 1.0), at(side * alpha * (1 + eps), rho),
+                                    at(-side * alpha / 2, 0.5)};
+    const EdgeSet fast = fast_diamond(pts), brute = brute_diamond(pts);
+    ASSERT_EQ(fast, brute) << "k " << k << " eps " << eps;
+    passed += brute.count({0, 1}) > 0;
+  }
+  EXPECT_GT(passed, 1000);  // most configurations with eps > 0 keep st
+}
+
 TEST(MwtDiamond, ThreadsGiveTheSameResult) {
   std::mt19937_64 rng(23);
   std::uniform_real_distribution<double> u(0.0, 1.0);
