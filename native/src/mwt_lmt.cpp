@@ -6,6 +6,7 @@
 #include <cmath>
 #include <ctime>
 #include <exception>
+#include <numeric>
 #include <thread>
 
 #include "optimaltin/mwt_crossings.hpp"
@@ -118,7 +119,7 @@ class Scanner {
     return x + 1 == g_.first[v + 1] ? g_.first[v] : x + 1;
   }
   std::int32_t source(std::uint32_t h) const { return g_.target[g_.twin[h]]; }
-  std::uint32_t jstart(std::uint32_t h) const { return jstart_[h]; }
+  const std::vector<std::uint32_t>& jstarts() const { return jstart_; }
   // Cursors at the start of h's enumeration.
   void start(std::uint32_t h, std::uint32_t& i, std::uint32_t& j) const {
     i = next(h, source(h));
@@ -212,10 +213,12 @@ class Lmt {
  public:
   Lmt(MwtGraph& g, const Point* p, const Ticker& tick, unsigned threads = 1)
       : g_(g), p_(p), scan_(g, p, tick, threads), ci_(g.num_halfedges()),
-        cj_(g.num_halfedges()), state_(g.num_halfedges(), kUnvisited) {
+        cj_(scan_.jstarts()), state_(g.num_halfedges(), kUnvisited) {
+    // Each search starts where scan_.start() does: i at the next edge out of the source
+    // (cyclically), j at the j-list's start.
+    std::iota(ci_.begin(), ci_.end(), 1u);
     for (std::size_t v = 0; v < g.num_points; ++v)
-      for (std::uint32_t h = g.first[v]; h < g.first[v + 1]; ++h)
-        ci_[h] = scan_.next(h, static_cast<std::int32_t>(v)), cj_[h] = scan_.jstart(h);
+      if (g.first[v + 1] > g.first[v]) ci_[g.first[v + 1] - 1] = g.first[v];
   }
 
   // LMT+ remembers side-edge searches over lists of this many edges or more: short ones cost
