@@ -267,6 +267,20 @@ def test_integer_program_faces_are_exact_at_near_ties():
     assert with_faces >= 4
 
 
+def test_integer_program_face_over_the_near_tie_cap_is_not_optimal(monkeypatch):
+    # More near-optimal tilings than are compared exactly: not proven, and the face's message
+    # gives that reason (not the time limit, which did not stop it).
+    from optimal_tin.core import face_ilp
+    monkeypatch.setattr(face_ilp, "_NEAR_LIMIT", 0)
+    tin = run(np.array(NEAR_TIE_17_GON), max_face_runs=0)
+    assert not tin.optimal
+    faces = tin.report.integer_program_faces
+    assert faces and not faces[0]["optimal"]
+    assert "more than the 0 compared exactly" in faces[0]["message"]
+    assert "time limit" not in faces[0]["message"]
+    assert tin.report.lower_bound <= tin.report.total_length
+
+
 def test_rings_with_points_inside_match_the_integer_program():
     # A regular ring of 13-14 points with a tight cluster at its centre: the LMT-skeleton leaves
     # the cluster inside one face (the spokes are all possible), closed by enumerating the edges

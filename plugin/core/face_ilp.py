@@ -326,9 +326,10 @@ def solve_length_face(xy, fixed_sides, triangles, time_limit):
     if optimal:
         message = f"solved to proven optimality in {seconds:.2f} s"
     elif res.status == 0:
-        message = (f"{near} solutions within {_NEAR_WINDOW * unit:.3g} of the optimum, more "
-                   "than could be compared exactly in time (near-ties); the lightest of them is "
-                   "kept, optimality not proven")
+        why = (f"more than the {_NEAR_LIMIT} compared exactly" if near > _NEAR_LIMIT
+               else f"the time limit {time_limit:g} s ended their enumeration")
+        message = (f"{near} solutions within {_NEAR_WINDOW * unit:.3g} of the optimum "
+                   f"(near-ties; {why}); the lightest of them is kept, optimality not proven")
     else:
         message = (f"stopped at the time limit {time_limit:g} s ({res.message}); best solution "
                    f"found kept, {value - bound:.6g} above the proven bound")
