@@ -43,23 +43,40 @@ MwtGraph build_halfedges(const Point* points, std::size_t n, const std::vector<M
   g.num_points = n;
   const std::size_t m = 2 * edges.size();
   if (m > UINT32_MAX) throw std::length_error("build_halfedges: too many edges");
-  g.first.assign(n + 1, 0);
-  for (const MwtEdge& e : edges) ++g.first[e.s + 1], ++g.first[e.t + 1];
-  std::partial_sum(g.first.begin(), g.first.end(), g.first.begin());
-  // Each slot holds its edge's index (in twin, as scratch until the twins are set).
+  const unsigned nt =
+      std::max(1u, std::min<unsigned>(threads, static_cast<unsigned>(n / 1024 + 1)));
+  // Each slot holds its edge's index (in twin, as scratch until the twins are set), the slots
+  // of a vertex in edge order: a counting sort, each thread counting and then placing a
+  // contiguous share of the edges, its slots after those of the shares before it.
   g.target.resize(m);
   g.twin.resize(m);
   {
-    std::vector<std::uint32_t> fill(g.first.begin(), g.first.end() - 1);
-    for (std::uint32_t i = 0; i < edges.size(); ++i) {
-      g.twin[fill[edges[i].s]++] = i;
-      g.twin[fill[edges[i].t]++] = i;
+    std::vector<std::vector<std::uint32_t>> at(nt, std::vector<std::uint32_t>(n, 0));
+    const std::size_t ne = edges.size();
+    run_on_threads(nt, [&](unsigned w, const std::atomic<bool>&) {
+      for (std::size_t i = ne * w / nt; i < ne * (w + 1) / nt; ++i)
+        ++at[w][edges[i].s], ++at[w][edges[i].t];
+    });
+    g.first.assign(n + 1, 0);
+    for (std::size_t v = 0; v < n; ++v) {
+      std::uint32_t slot = g.first[v];
+      for (unsigned w = 0; w < nt; ++w) {
+        const std::uint32_t count = at[w][v];
+        at[w][v] = slot;
+        slot += count;
+      }
+      g.first[v + 1] = slot;
     }
+    run_on_threads(nt, [&](unsigned w, const std::atomic<bool>&) {
+      std::vector<std::uint32_t>& next = at[w];
+      for (std::size_t i = ne * w / nt; i < ne * (w + 1) / nt; ++i) {
+        g.twin[next[edges[i].s]++] = static_cast<std::uint32_t>(i);
+        g.twin[next[edges[i].t]++] = static_cast<std::uint32_t>(i);
+      }
+    });
   }
   if (progress) progress->report(0.2);
   // Each source's slots sorted counter-clockwise (vertex ranges on `threads` threads).
-  const unsigned nt =
-      std::max(1u, std::min<unsigned>(threads, static_cast<unsigned>(n / 1024 + 1)));
   run_on_threads(nt, [&](unsigned w, const std::atomic<bool>& stop) {
     struct Slot {
       double key;  // approximates the angle: only the pre-sort uses it
