@@ -383,8 +383,15 @@ class SourceSearch {
         const Near& cur = near_.at(pos);
         const Near& pred = near_.at(near_.prev(pos));
         const Near& succ = near_.at(near_.next(pos));
-        if (pred.usable) add_sector(pred, cur);
-        if (succ.usable) add_sector(cur, succ);
+        // Both sectors lie strictly between pred's and succ's directions (counter-clockwise
+        // from pred; unambiguous with three or more points unless pred and succ share a
+        // pseudo-angle): when all of that is dead already, add_sector would find each covered.
+        const bool spanned = m >= 3 && pred.usable && succ.usable && pred.pa != succ.pa &&
+                             dead_.covers_ccw(pred.pa, succ.pa);
+        if (!spanned) {
+          if (pred.usable) add_sector(pred, cur);
+          if (succ.usable) add_sector(cur, succ);
+        }
       }
     }
     full = dead_.full();
