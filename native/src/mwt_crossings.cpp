@@ -88,13 +88,16 @@ class Join {
     const std::size_t ns = seg_.size();
     const std::size_t a0 = (a - leaves_) * kLeaf, a1 = std::min(a0 + kLeaf, ns);
     const std::size_t b0 = (b - leaves_) * kLeaf, b1 = std::min(b0 + kLeaf, ns);
+    Box boxes[kLeaf];  // of b's segments, each used by every segment of a
+    for (std::size_t l = b0; l < b1; ++l) boxes[l - b0] = box_of(l);
     for (std::size_t k = a0; k < a1; ++k) {
       const MwtEdge e = seg_[k];
       const Box q = box_of(k);
       for (std::size_t l = a == b ? k + 1 : b0; l < b1; ++l) {
         if (crossed[k] && crossed[l]) continue;
         const MwtEdge f = seg_[l];
-        if (f.s == e.s || f.s == e.t || f.t == e.s || f.t == e.t || !box_of(l).meets(q)) continue;
+        if (f.s == e.s || f.s == e.t || f.t == e.s || f.t == e.t || !boxes[l - b0].meets(q))
+          continue;
         const Point &ea = p_[e.s], &eb = p_[e.t], &fa = p_[f.s], &fb = p_[f.t];
         if (orient_filtered(ea, eb, fa) * orient_filtered(ea, eb, fb) < 0 &&
             orient_filtered(fa, fb, ea) * orient_filtered(fa, fb, eb) < 0)
