@@ -103,12 +103,13 @@ class Scanner {
         if ((v & 1023) == 0 && stop.load(std::memory_order_relaxed)) return;
         std::uint32_t b = g.first[v], d = g.first[v + 1] - b;
         std::uint32_t q = 1;
+        auto wrap = [d](std::uint32_t x) { return x < d ? x : x - d; };  // x % d for x < 2 d
         for (std::uint32_t k = 0; k < d; ++k) {
           q = std::max(q, k + 1);
           const Point& o = p_[v];
           const Point& a = p_[g.target[b + k]];
-          while (q < k + d && orient_filtered(o, a, p_[g.target[b + q % d]]) >= 0) ++q;
-          jstart_[g.twin[b + k]] = b + q % d;  // q == k + d: none, the j-list of a->v is empty
+          while (q < k + d && orient_filtered(o, a, p_[g.target[b + wrap(q)]]) >= 0) ++q;
+          jstart_[g.twin[b + k]] = b + wrap(q);  // q == k + d: none, the j-list of a->v is empty
         }
         if (w == 0) tick(static_cast<double>(v - lo) / static_cast<double>(hi - lo));
       }
