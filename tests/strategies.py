@@ -229,6 +229,11 @@ def _astronomic(draw):
         xy = _CIRCLES[draw(st.sampled_from(LATTICE_RADII[:3]))].astype(np.float64) * scale
     else:
         xy = rng.random((draw(st.integers(3, 200)), 2)) * scale
+    # The largest magnitudes the input checks accept (|coordinate| <= 2^1022, where differences
+    # cannot overflow): a circle of radius 65 at 1e306 would be refused.
+    largest = np.abs(xy).max(initial=0.0)
+    if largest > 2.0 ** 1021:
+        xy = xy * (2.0 ** 1021 / largest)
     return dedupe(xy, rng)
 
 

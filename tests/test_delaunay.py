@@ -465,6 +465,15 @@ def test_coordinates_whose_differences_overflow_are_refused():
         core.prepare_points(xy, np.zeros(10))
 
 
+@settings(max_examples=300, **SETTINGS)
+@given(S.astronomic)
+def test_astronomic_inputs_stay_within_the_coordinate_limit(xy):
+    # The strategy's largest magnitudes must be ones the input checks accept: circles of radius
+    # 65 scaled by 1e306 were refused, failing test_delaunay_valid on some random draws.
+    from optimal_tin.core.points import MAX_COORDINATE
+    assert np.abs(xy).max(initial=0.0) <= MAX_COORDINATE
+
+
 def test_duplicates_rejected_with_count():
     rng = np.random.default_rng(5)
     xy = rng.random((20, 2))
