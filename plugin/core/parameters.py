@@ -6,6 +6,7 @@ import numpy as np
 
 from .errors import InputError
 
+
 def _finite_number(value):
     """Whether ``value`` is a finite int or float of any numeric type (not a bool)."""
     if isinstance(value, (bool, np.bool_)):
