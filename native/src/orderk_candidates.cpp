@@ -81,11 +81,14 @@ struct FoundSide {
 
 struct EdgeResult {
   std::vector<std::int32_t> triangles, orders;
+  std::vector<std::int32_t> sides;                  // 3 per triangle: its sides' ids, -1 if new
   std::vector<FoundSide> edges;                     // two per triangle found
   std::vector<std::int32_t> dead;                   // swept edges with a side without triangle
   std::vector<FoundSide> added;                     // new edges to add, each once (see Enumerator)
   std::vector<std::size_t> slots;                   // their slots in the edge map (merge)
-  void clear() { triangles.clear(), orders.clear(), edges.clear(), dead.clear(), added.clear(); }
+  void clear() {
+    triangles.clear(), orders.clear(), sides.clear(), edges.clear(), dead.clear(), added.clear();
+  }
 };
 
 // A set of undirected edges, cleared in time proportional to its use (one per thread).
@@ -139,9 +142,9 @@ class Sweeper {
   // polygon's boundary edge) and the edges to go on with; returns false (and appends nothing)
   // when the edge is in no order-k triangulation: by Lemma 1, or a side that needs a triangle
   // has none.
-  bool process(std::int32_t a, std::int32_t b, std::int32_t seed, std::uint8_t exterior,
-               EdgeResult& out) {
-    edge_a_ = a, edge_b_ = b;
+  bool process(std::int32_t id, std::int32_t a, std::int32_t b, std::int32_t seed,
+               std::uint8_t exterior, EdgeResult& out) {
+    edge_id_ = id, edge_a_ = a, edge_b_ = b;
     pa_ = p_[a], pb_ = p_[b], dx_ = pb_.x - pa_.x, dy_ = pb_.y - pa_.y;
     closed_disk(a, b, seed);
     // Lemma 1: the edge is in an order-k triangulation only if the triangles of the first group
@@ -171,6 +174,7 @@ class Sweeper {
       bool outside_hull = boundary_.empty() && (right_side ? right_ : left_).empty();
       if (found == 0 && !outside_hull) {
         out.triangles.resize(3 * triangles);
+        out.sides.resize(3 * triangles);
         out.orders.resize(triangles);
         out.edges.resize(edges);
         return false;
@@ -414,9 +418,12 @@ class Sweeper {
         out.edges.push_back({a, r, b, ar});
         out.edges.push_back({r, b, a, rb});
       }
-      // Counter-clockwise (b, a, r); record once, from the edge of its two smaller vertices.
+      // Counter-clockwise (b, a, r); record once, from the edge of its two smaller vertices,
+      // with the ids of its sides b-a, a-r, r-b as far as they are known (the rest are looked
+      // up once the enumeration is done).
       if (r > a && r > b) {
         out.triangles.insert(out.triangles.end(), {b, a, r});
+        out.sides.insert(out.sides.end(), {edge_id_, ar, rb});
         out.orders.push_back(order);
       }
     }
@@ -429,7 +436,7 @@ class Sweeper {
   int k_;
   std::vector<Seen> seen_;
   std::uint32_t stamp_ = 0;
-  std::int32_t edge_a_ = -1, edge_b_ = -1;  // the edge being swept
+  std::int32_t edge_id_ = -1, edge_a_ = -1, edge_b_ = -1;  // the edge being swept
   Point pa_{}, pb_{};                         // its end points, and b - a
   double dx_ = 0, dy_ = 0;
   std::vector<std::int32_t> disk_, order_, right_before_, left_before_;
@@ -450,6 +457,7 @@ class Enumerator {
     std::size_t edges = (3 * static_cast<std::size_t>(k) + 3) * n, triangles = 2 * (k + 1) * n;
     out_.edges.reserve(2 * edges);
     out_.triangles.reserve(3 * triangles);
+    out_.triangle_edges.reserve(3 * triangles);
     out_.edge_halfedge.reserve(edges);
     out_.orders.reserve(triangles);
     seed_.reserve(edges);
@@ -558,8 +566,8 @@ class Enumerator {
           r.clear();
           std::size_t lo = begin + block * kBlock, hi = std::min(end, lo + kBlock);
           for (std::size_t i = lo; i < hi; ++i)
-            if (!sweepers_[t].process(out_.edges[2 * i], out_.edges[2 * i + 1], seed_[i],
-                                      exterior_[i], r))
+            if (!sweepers_[t].process(static_cast<std::int32_t>(i), out_.edges[2 * i],
+                                      out_.edges[2 * i + 1], seed_[i], exterior_[i], r))
               r.dead.push_back(static_cast<std::int32_t>(i));
         }
       });
@@ -639,6 +647,7 @@ class Enumerator {
     dead_.resize(edges, 0);
     exterior_.resize(edges, kNoExterior);
     out_.triangles.resize(3 * (old_triangles + triangles[blocks]));
+    out_.triangle_edges.resize(3 * (old_triangles + triangles[blocks]));
     out_.orders.resize(old_triangles + triangles[blocks]);
     next = 0;
     run_on_threads(threads, [&](unsigned, const std::atomic<bool>& stop) {
@@ -646,6 +655,8 @@ class Enumerator {
         const EdgeResult& r = results[block];
         std::copy(r.triangles.begin(), r.triangles.end(),
                   out_.triangles.begin() + 3 * (old_triangles + triangles[block]));
+        std::copy(r.sides.begin(), r.sides.end(),
+                  out_.triangle_edges.begin() + 3 * (old_triangles + triangles[block]));
         std::copy(r.orders.begin(), r.orders.end(),
                   out_.orders.begin() + old_triangles + triangles[block]);
         std::size_t id = first_id[block];
@@ -674,18 +685,19 @@ class Enumerator {
     return id;
   }
 
-  // Directed edge ids of the recorded triangles' sides (looked up in parallel: the map is only
-  // read). Triangles with a dead side, or a side never enqueued because another side was dead,
-  // are dropped: no triangulation uses them.
+  // Directed edge ids of the recorded triangles' sides: `triangle_edges` holds the undirected
+  // ids known when each was found, the others are looked up (in parallel: the map is only read).
+  // Triangles with a dead side, or a side never enqueued because another side was dead, are
+  // dropped: no triangulation uses them.
   void finish(OrderKCandidates& c) const {
     std::size_t nt = c.num_triangles(), threads = sweepers_.size();
-    c.triangle_edges.resize(c.triangles.size());
     std::vector<std::uint8_t> usable(nt, 1);
     run_on_threads(static_cast<unsigned>(threads), [&](unsigned part, const std::atomic<bool>&) {
       for (std::size_t t = part * nt / threads; t < (part + 1) * nt / threads; ++t)
         for (int i = 0; i < 3; ++i) {
           std::int32_t a = c.triangles[3 * t + i], b = c.triangles[3 * t + (i + 1) % 3];
-          std::int32_t e = map_.find(a, b);
+          std::int32_t e = c.triangle_edges[3 * t + i];
+          if (e < 0) e = map_.find(a, b);
           if (e < 0 || dead_[e]) usable[t] = 0;
           c.triangle_edges[3 * t + i] = 2 * e + (a < b ? 0 : 1);
         }
