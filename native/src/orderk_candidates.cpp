@@ -184,6 +184,19 @@ class Sweeper {
   }
 
  private:
+  // What the sweeps of the current edge know of a point, in one 8-byte record (one memory
+  // access per point): valid when `stamp` is the edge's, else nothing is known yet.
+  enum : std::uint8_t { kInside = 1, kFrontier = 2, kQueued = 4, kSideKnown = 8, kEmpty = 16 };
+  struct Seen {
+    std::uint32_t stamp = 0;
+    std::int8_t side = 0;  // orient(edge_a_, edge_b_, p), once kSideKnown
+    std::uint8_t flags = 0;
+  };
+  Seen& seen(std::int32_t p) {
+    Seen& s = seen_[p];
+    if (s.stamp != stamp_) s.stamp = stamp_, s.flags = 0;
+    return s;
+  }
   // A point of the current edge a -> b with its side, orient(a, b, p), and its pencil key as an
   // interval [lo, hi] that holds the exact value (lo = -inf, hi = inf when the floating-point
   // bound cannot be trusted, or p is on the line).
@@ -198,26 +211,27 @@ class Sweeper {
   // d_err < d / 4; 1.34 also covers the roundings of 1/d and of the bound itself; 2 eps |t|
   // cover t = n * (1/d) against n/d, 4 eps |t| more the rounding of t +- err. The
   // side comes from the same determinant, with orient_filtered's filter and exact fallback.
-  // Records the side in `seen`.
-  [[gnu::always_inline]] Keyed probe(std::int32_t p) {
+  // Records the side in `s`, p's record.
+  [[gnu::always_inline]] Keyed probe(std::int32_t p, Seen& s) {
     constexpr double eps = 1.1102230246251565e-16;
     constexpr double inf = std::numeric_limits<double>::infinity();
     const Point& pp = p_[p];
     double ux = pp.x - pa_.x, uy = pp.y - pa_.y, vx = pp.x - pb_.x, vy = pp.y - pb_.y;
     double l = dx_ * uy, r = dy_ * ux;
     double det = l - r, perm = std::fabs(l) + std::fabs(r);
+    // In this range the side's filter holds, and so does the key's bound (d_perm = 2 perm).
+    const bool in_range = perm > 1e-250 && perm < 5e249;
     int side;
-    if (perm > 1e-250 && perm < 1e250 && std::fabs(det) > 3.3306690738754716e-16 * perm)
+    if (in_range && std::fabs(det) > 3.3306690738754716e-16 * perm)
       side = det > 0 ? 1 : -1;
     else
       side = orient(pa_, pb_, pp);
-    Seen& s = seen(p);
     s.side = static_cast<std::int8_t>(side), s.flags |= kSideKnown;
     double n = ux * vx + uy * vy, n_perm = std::fabs(ux * vx) + std::fabs(uy * vy);
     double d = 2.0 * std::fabs(det), d_perm = 2.0 * perm;
     double n_err = 6 * eps * n_perm, d_err = 6 * eps * d_perm;
-    bool trusted = side != 0 && d_perm > 1e-250 && d_perm < 1e250 && n_perm < 1e250 &&
-                   d_err < 0.25 * d;
+    // d_err < d / 4 means |det| > 24 eps perm: the filter gave the side, and it is not 0.
+    bool trusted = in_range && n_perm < 1e250 && d_err < 0.25 * d;
     if (!trusted) return {-inf, inf, p, static_cast<std::int8_t>(side)};
     double inv = 1.0 / d, t = n * inv;  // one division; t carries two roundings
     double err = (n_err + std::fabs(t) * d_err) * 1.34 * inv + 8 * eps * std::fabs(t);
@@ -242,19 +256,6 @@ class Sweeper {
     if (p.hi < q.lo || q.hi < p.lo) return false;
     return incircle_filtered(p_[b], p_[a], p_[q.v], p_[p.v]) == 0;
   }
-  // What the sweeps of the current edge know of a point, in one 8-byte record (one memory
-  // access per point): valid when `stamp` is the edge's, else nothing is known yet.
-  enum : std::uint8_t { kInside = 1, kFrontier = 2, kQueued = 4, kSideKnown = 8, kEmpty = 16 };
-  struct Seen {
-    std::uint32_t stamp = 0;
-    std::int8_t side = 0;  // orient(edge_a_, edge_b_, p), once kSideKnown
-    std::uint8_t flags = 0;
-  };
-  Seen& seen(std::int32_t p) {
-    Seen& s = seen_[p];
-    if (s.stamp != stamp_) s.stamp = stamp_, s.flags = 0;
-    return s;
-  }
   // The side of p of the current edge (computed once: the two sweeps ask with a and b swapped).
   int side_of(std::int32_t p) {
     Seen& s = seen(p);
@@ -264,10 +265,8 @@ class Sweeper {
     }
     return s.side;
   }
-  // Is p right of a -> b, for the current edge in either direction?
-  bool right_of(std::int32_t a, std::int32_t p) {
-    return a == edge_a_ ? side_of(p) < 0 : side_of(p) > 0;
-  }
+  // Is a point with this side of the current edge right of a -> b (the edge in either direction)?
+  bool right_of(std::int32_t a, int side) const { return a == edge_a_ ? side < 0 : side > 0; }
 
   // The points inside or on the circle through a, b, w (a Delaunay walk restricted to the disk),
   // and the Delaunay neighbours of the disk outside it (where both sweeps start), each split by
@@ -277,7 +276,7 @@ class Sweeper {
     disk_.clear();
     for (auto* list : {&disk_right_, &disk_left_, &frontier_right_, &frontier_left_}) list->clear();
     const Point *c0 = &p_[a], *c1 = &p_[b], *c2 = &p_[w];
-    const Keyed kw = probe(w);  // w is off the line ab: abw is a triangle
+    const Keyed kw = probe(w, seen(w));  // w is off the line ab: abw is a triangle
     if (kw.side < 0) std::swap(c1, c2);
     // A point p on w's side is in the closed disk iff t_p <= t_w, one across iff t_p <= -t_w
     // (the pencil of a -> b, see the file comment); the in-circle test when the keys overlap.
@@ -289,10 +288,11 @@ class Sweeper {
     };
     for (std::int32_t v : {a, b, w}) seen(v).flags |= kInside, disk_.push_back(v);
     for (std::size_t i = 0; i < disk_.size(); ++i)
-      for (const std::int32_t* q = adj_.begin(disk_[i]); q != adj_.end(disk_[i]); ++q) {
+      for (const std::int32_t *q = adj_.begin(disk_[i]), *q_end = adj_.end(disk_[i]); q != q_end;
+           ++q) {
         Seen& s = seen(*q);
         if (s.flags & (kInside | kFrontier)) continue;
-        Keyed kq = probe(*q);  // records the side in s
+        Keyed kq = probe(*q, s);
         bool inside = in_disk(kq);  // on the line ab: keys unbounded, so the in-circle test
         s.flags |= inside ? kInside : kFrontier;
         if (inside) disk_.push_back(*q);
@@ -339,10 +339,11 @@ class Sweeper {
     queue_.clear();
     for (const Keyed& v : frontier) seen(v.v).flags |= kQueued, queue_.push_back(v);
     while (!queue_.empty()) {
+      const Keyed* queued = queue_.data();  // (locals: the comparisons may call out)
       std::size_t best = 0;
-      for (std::size_t i = 1; i < queue_.size(); ++i)
-        if (earlier(a, b, queue_[i], queue_[best])) best = i;
-      const Keyed top = queue_[best];
+      for (std::size_t i = 1, size = queue_.size(); i < size; ++i)
+        if (earlier(a, b, queued[i], queued[best])) best = i;
+      const Keyed top = queued[best];
       int count = !list.empty() && same_time(a, b, top, list.back())
                       ? before.back()
                       : static_cast<int>(list.size());
@@ -353,11 +354,11 @@ class Sweeper {
       before.push_back(count);
       if (!useful()) return false;
       seen(top.v).flags |= kInside;
-      for (const std::int32_t* q = adj_.begin(top.v); q != adj_.end(top.v); ++q) {
+      for (const std::int32_t *q = adj_.begin(top.v), *q_end = adj_.end(top.v); q != q_end; ++q) {
         Seen& s = seen(*q);
-        if (s.flags & (kInside | kQueued) || (s.flags & kSideKnown && !right_of(a, *q))) continue;
-        Keyed kq = probe(*q);  // records the side in s
-        if (!right_of(a, *q)) continue;
+        if (s.flags & (kInside | kQueued) || (s.flags & kSideKnown && !right_of(a, s.side))) continue;
+        Keyed kq = probe(*q, s);
+        if (!right_of(a, kq.side)) continue;
         s.flags |= kQueued;
         queue_.push_back(kq);
       }
@@ -422,8 +423,8 @@ class Sweeper {
       // with the ids of its sides b-a, a-r, r-b as far as they are known (the rest are looked
       // up once the enumeration is done).
       if (r > a && r > b) {
-        out.triangles.insert(out.triangles.end(), {b, a, r});
-        out.sides.insert(out.sides.end(), {edge_id_, ar, rb});
+        for (std::int32_t v : {b, a, r}) out.triangles.push_back(v);
+        for (std::int32_t e : {edge_id_, ar, rb}) out.sides.push_back(e);
         out.orders.push_back(order);
       }
     }

@@ -67,7 +67,7 @@ class OrderKReport:
 
 def vertex_rank(z):
     """Position of each vertex in the (z, index) order that defines "lower"."""
-    order = np.lexsort((np.arange(len(z)), z))
+    order = np.argsort(z, kind="stable")  # stable: equal heights stay in index order
     rank = np.empty(len(z), dtype=np.int32)
     rank[order] = np.arange(len(z), dtype=np.int32)
     return rank
