@@ -329,38 +329,55 @@ OrderKSolution order_k_optimize(const Point* points, const std::int32_t* rank, s
   std::vector<std::uint8_t> countable(n, 1);
   if (!hull_minima)
     for (std::size_t v = 0; v < n; ++v) countable[v] = !boundary[v];
-  std::vector<std::pair<std::int32_t, std::int32_t>> capable;  // (vertex, region)
-  for (std::size_t e = 0; e < c.num_edges(); ++e) {
-    if (!s.edge_alive[e]) continue;
-    std::int32_t a = c.edges[2 * e], b = c.edges[2 * e + 1];
-    std::int32_t high = rank[a] > rank[b] ? a : b;
+  // The regions that can give each vertex a lower neighbour, grouped by vertex (a counting sort
+  // by vertex, then each vertex's few regions in increasing order, once each).
+  std::vector<std::int32_t> capable_begin(n + 1, 0), capable;
+  auto each_lower_edge = [&](auto&& f) {
+    for (std::size_t e = 0; e < c.num_edges(); ++e) {
+      if (!s.edge_alive[e]) continue;
+      std::int32_t a = c.edges[2 * e], b = c.edges[2 * e + 1];
+      f(e, rank[a] > rank[b] ? a : b);
+    }
+  };
+  each_lower_edge([&](std::size_t e, std::int32_t high) {
     if (s.edge_fixed[e]) countable[high] = 0;  // a fixed lower neighbour: never a minimum
-    else capable.push_back({high, s.edge_region[e]});
+    else ++capable_begin[high + 1];
+  });
+  for (std::size_t v = 0; v < n; ++v) capable_begin[v + 1] += capable_begin[v];
+  capable.resize(capable_begin[n]);
+  {
+    std::vector<std::int32_t> fill(capable_begin.begin(), capable_begin.end() - 1);
+    each_lower_edge([&](std::size_t e, std::int32_t high) {
+      if (!s.edge_fixed[e]) capable[fill[high]++] = s.edge_region[e];
+    });
   }
-  std::sort(capable.begin(), capable.end());
-  capable.erase(std::unique(capable.begin(), capable.end()), capable.end());
+  std::size_t kept = 0;
+  for (std::size_t v = 0; v < n; ++v) {
+    auto first = capable.begin() + capable_begin[v], last = capable.begin() + capable_begin[v + 1];
+    std::sort(first, last);
+    last = std::unique(first, last);
+    capable_begin[v] = static_cast<std::int32_t>(kept);  // kept <= first: compacting in place
+    for (auto it = first; it != last; ++it) capable[kept++] = *it;
+  }
+  capable_begin[n] = static_cast<std::int32_t>(kept);
+  capable.resize(kept);
 
   std::vector<std::int32_t> designated(n, -1);
   std::vector<std::int32_t> ambiguous;                 // coupled vertices
   std::vector<std::vector<std::int32_t>> choices;      // their capable regions
   UnionFind clusters(nr);
   std::int64_t certain = 0;
-  for (std::size_t i = 0, j = 0; i < n; ++i) {
-    std::size_t begin = j;
-    while (j < capable.size() && capable[j].first == static_cast<std::int32_t>(i)) ++j;
+  for (std::size_t i = 0; i < n; ++i) {
     if (!countable[i]) continue;
-    std::size_t count = j - begin;
-    if (count == 0) {
+    std::int32_t begin = capable_begin[i], end = capable_begin[i + 1];
+    if (end == begin) {
       ++certain;  // no lower neighbour possible in any order-k triangulation
-    } else if (count == 1) {
-      designated[i] = capable[begin].second;
+    } else if (end - begin == 1) {
+      designated[i] = capable[begin];
     } else {
       ambiguous.push_back(static_cast<std::int32_t>(i));
-      choices.emplace_back();
-      for (std::size_t q = begin; q < j; ++q) {
-        choices.back().push_back(capable[q].second);
-        clusters.unite(capable[begin].second, capable[q].second);
-      }
+      choices.emplace_back(capable.begin() + begin, capable.begin() + end);
+      for (std::int32_t q = begin; q < end; ++q) clusters.unite(capable[begin], capable[q]);
     }
   }
   out.coupled_vertices = static_cast<std::int64_t>(ambiguous.size());
