@@ -290,6 +290,17 @@ def test_fallback_value_counts_each_face_from_the_heuristic_tin(hull_minima):
     assert faces_seen > 20
 
 
+def test_vertex_rank_is_the_height_then_index_order():
+    # "Lower" is (z, index): equal heights (0.0 and -0.0 are equal) go by input order.
+    from optimal_tin.core.order_k import vertex_rank
+    rng = np.random.default_rng(12)
+    z = rng.integers(0, 5, 400).astype(np.float64)
+    z[rng.random(400) < 0.2] = -0.0
+    rank = vertex_rank(z)
+    by_definition = sorted(range(len(z)), key=lambda i: (z[i], i))
+    assert rank.tolist() == np.argsort(by_definition).tolist()
+
+
 def test_flip_heuristic_seeds():
     from optimal_tin.core import _native
     from optimal_tin.core.order_k import vertex_rank
