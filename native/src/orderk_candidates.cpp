@@ -356,7 +356,8 @@ class Sweeper {
       seen(top.v).flags |= kInside;
       for (const std::int32_t *q = adj_.begin(top.v), *q_end = adj_.end(top.v); q != q_end; ++q) {
         Seen& s = seen(*q);
-        if (s.flags & (kInside | kQueued) || (s.flags & kSideKnown && !right_of(a, s.side))) continue;
+        if (s.flags & (kInside | kQueued) || (s.flags & kSideKnown && !right_of(a, s.side)))
+          continue;
         Keyed kq = probe(*q, s);
         if (!right_of(a, kq.side)) continue;
         s.flags |= kQueued;
@@ -438,7 +439,7 @@ class Sweeper {
   std::vector<Seen> seen_;
   std::uint32_t stamp_ = 0;
   std::int32_t edge_id_ = -1, edge_a_ = -1, edge_b_ = -1;  // the edge being swept
-  Point pa_{}, pb_{};                         // its end points, and b - a
+  Point pa_{}, pb_{};                                      // its end points, and b - a
   double dx_ = 0, dy_ = 0;
   std::vector<std::int32_t> disk_, order_, right_before_, left_before_;
   std::vector<Keyed> disk_right_, disk_left_, frontier_right_, frontier_left_, queue_, right_, left_;
