@@ -111,6 +111,20 @@ def test_local_minima_match_bruteforce(case):
     assert with_hull[lowest]
 
 
+def test_local_minima_of_edges_in_either_direction():
+    # (z, index) order: 2 < 0 < 1 < 3; vertex 4 has no edge, so it is no minimum.
+    z = np.array([1.0, 1.0, 0.0, 2.0, -1.0])
+    edges = np.array([[1, 0], [0, 3], [3, 1]], dtype=np.int32)
+    assert measures.local_minima(z, edges).tolist() == [True, False, False, False, False]
+    assert measures.local_minima(z, edges[:, ::-1]).tolist() == [True, False, False, False, False]
+    with_pit = np.vstack([edges, [[2, 1]]]).astype(np.int32)
+    assert measures.local_minima(z, with_pit).tolist() == [True, False, True, False, False]
+    rank = np.array([1, 2, 0, 3, 4], dtype=np.int32)  # the same order as integer heights
+    assert measures.local_minima(rank, with_pit).tolist() == [True, False, True, False, False]
+    with pytest.raises(ValueError, match="out of range"):
+        measures.local_minima(z, np.array([[0, 5]], dtype=np.int32))
+
+
 def test_flat_pit_counts_once_at_lowest_index():
     # 5 x 5 grid rising away from a 2 x 2 flat pit at z = 0, and one lower hull corner.
     xy = np.array([(i, j) for i in range(5) for j in range(5)], float)

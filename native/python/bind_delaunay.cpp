@@ -165,6 +165,23 @@ void bind_delaunay(py::module_& m) {
       "Undirected edges (E, 2) int32, a < b, one per edge, from a triangulation with half-edges.");
 
   m.def(
+      "local_minima",
+      [](py::array_t<double, py::array::c_style | py::array::forcecast> z, IndexArray edges) {
+        if (z.ndim() != 1) throw py::value_error("z must have shape (n,)");
+        const auto n = static_cast<std::size_t>(z.shape(0));
+        const std::int32_t* e = checked_indices(edges, 2, n, "edge");
+        std::vector<std::uint8_t> minima;
+        {
+          py::gil_scoped_release release;
+          minima = optimaltin::local_minima(z.data(), n, e, static_cast<std::size_t>(edges.shape(0)));
+        }
+        return to_numpy(std::move(minima), {static_cast<py::ssize_t>(n)});
+      },
+      py::arg("z"), py::arg("edges"),
+      "1 for each vertex with an edge whose neighbours along the edges (E, 2) int32 are all\n"
+      "higher in the (z, index) order, else 0 (uint8, one per value of z).");
+
+  m.def(
       "edge_lengths",
       [](PointArray xy, IndexArray edges) {
         const auto* points = as_points(xy, "xy");

@@ -140,6 +140,20 @@ std::vector<std::int32_t> unique_edges_of_triangles(const std::int32_t* triangle
   return edges;
 }
 
+std::vector<std::uint8_t> local_minima(const double* z, std::size_t n, const std::int32_t* edges,
+                                       std::size_t count) {
+  enum : std::uint8_t { kHasEdge = 1, kHasLower = 2 };
+  std::vector<std::uint8_t> state(n, 0);
+  for (std::size_t e = 0; e < count; ++e) {
+    std::int32_t a = edges[2 * e], b = edges[2 * e + 1];
+    bool a_lower = z[a] < z[b] || (z[a] == z[b] && a < b);
+    state[a] |= a_lower ? kHasEdge : kHasEdge | kHasLower;
+    state[b] |= a_lower ? kHasEdge | kHasLower : kHasEdge;
+  }
+  for (std::uint8_t& s : state) s = s == kHasEdge;
+  return state;
+}
+
 std::vector<double> edge_lengths(const Point* points, const std::int32_t* edges, std::size_t count) {
   std::vector<double> out(count);
   for (std::size_t e = 0; e < count; ++e) {

@@ -31,13 +31,9 @@ def local_minima(z, edges, exclude=None):
     ``exclude`` (bool mask, e.g. hull vertices) removes vertices from the result. A vertex with
     no neighbour at all is not a local minimum (it is not part of the TIN).
     """
-    n = len(z)
-    a, b = edges[:, 0], edges[:, 1]
-    # (z, index) order: a < b always, so a is lower exactly when z[a] <= z[b].
-    higher = np.where(z[a] <= z[b], b, a)
-    is_min = np.zeros(n, dtype=bool)
-    is_min[edges.reshape(-1)] = True
-    is_min[higher] = False
+    from . import _native
+    is_min = _native.local_minima(np.asarray(z, dtype=np.float64),
+                                  np.asarray(edges, dtype=np.int32).reshape(-1, 2)).view(bool)
     if exclude is not None:
         is_min &= ~exclude
     return is_min

@@ -36,6 +36,11 @@ std::vector<std::int32_t> unique_edges(const std::int32_t* triangles, const std:
 // are v0 v1, v1 v2, v2 v0). Expected linear: one pass over a hash set of the sides.
 std::vector<std::int32_t> unique_edges_of_triangles(const std::int32_t* triangles, std::size_t m);
 
+// Local minima: 1 for each of the n vertices that has an edge and whose neighbours along the
+// `count` edges (pairs of point indices) are all higher in the (z, index) order, else 0.
+std::vector<std::uint8_t> local_minima(const double* z, std::size_t n, const std::int32_t* edges,
+                                       std::size_t count);
+
 // Planimetric length of each of the `count` edges (pairs of point indices): std::hypot of the
 // coordinate differences, the C library's hypot as numpy's is.
 std::vector<double> edge_lengths(const Point* points, const std::int32_t* edges, std::size_t count);
