@@ -173,7 +173,8 @@ void bind_delaunay(py::module_& m) {
         std::vector<std::uint8_t> minima;
         {
           py::gil_scoped_release release;
-          minima = optimaltin::local_minima(z.data(), n, e, static_cast<std::size_t>(edges.shape(0)));
+          minima = optimaltin::local_minima(z.data(), n, e,
+                                            static_cast<std::size_t>(edges.shape(0)));
         }
         return to_numpy(std::move(minima), {static_cast<py::ssize_t>(n)});
       },

@@ -29,7 +29,8 @@ def local_minima(z, edges, exclude=None):
     """Mask of local minima: vertices all of whose neighbours are higher in ``(z, index)``.
 
     ``exclude`` (bool mask, e.g. hull vertices) removes vertices from the result. A vertex with
-    no neighbour at all is not a local minimum (it is not part of the TIN).
+    no neighbour at all is not a local minimum (it is not part of the TIN). Heights are
+    compared as float64 (exact for float heights and int32 ranks); the edges may run either way.
     """
     from . import _native
     is_min = _native.local_minima(np.asarray(z, dtype=np.float64),
